@@ -41,6 +41,26 @@ def test_meshes_do_not_depend_on_earlier_meshes_in_the_session():
     assert np.array_equal(cross_before.p, cross_after.p) and np.array_equal(cross_before.t, cross_after.t)
 
 
+def test_a_failed_polish_round_is_rolled_back_and_keeps_the_last_converged_state():
+    """CellFSI.polish re-solves on regenerated meshes; a round that raises (no convergence,
+    as at n_arc 8, Ca 0.3) must not lose the converged point: the state, load and D of the
+    last converged round come back, and the rounds before it are returned."""
+    m = CellFSI(8, Geometry("box", L=30.0, h_far=2.5))
+    m.steady(0.05, tol=1e-8, max_it=80)
+    D_converged, U_converged, load = m.taylor_D(), m.state.U.copy(), m.load
+    real_steady = m.steady
+
+    def failing_steady(target, **kw):
+        m.state.U[:] += 1e-3          # a half-done, diverging iterate left behind
+        raise RuntimeError("steady FSI did not converge (test)")
+
+    m.steady = failing_steady
+    assert m.polish(0.05) == [D_converged]
+    assert m.load == load and np.array_equal(m.state.U, U_converged)
+    assert m.taylor_D() == D_converged
+    m.steady = real_steady
+
+
 def test_small_deformation_slope_against_independent_analysis():
     slope = rigid_cylinder_traction(0.0)[0] / 2.0      # independent: (4 eta E n) / (2 G) per Ca
     ca = 0.005

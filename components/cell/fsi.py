@@ -697,11 +697,18 @@ class CellFSI:
         """Re-solve the steady state at ``load`` on a fluid mesh regenerated around the
         converged shape, until D changes by less than ``tol_D`` (at most ``max_rounds``).
         Not a convergent iteration in general: at n_arc 8, Ca 0.3 the rounds give -0.33 %,
-        -2.3 %, then no convergence (scenarios/results/fsi.md).  Returns D after each round."""
+        -2.3 %, then no convergence (scenarios/results/fsi.md).  A round that fails is rolled
+        back and ends the polishing, so the last converged state is kept.  Returns D after each
+        converged round."""
         D = [self.taylor_D()]
         for _ in range(max_rounds):
-            self.fluid_mesh_current(remesh=True)
-            D.append(self.steady(load, **kw))
+            snap = self.snapshot()
+            try:
+                self.fluid_mesh_current(remesh=True)
+                D.append(self.steady(load, **kw))
+            except RuntimeError:
+                self.restore(snap)
+                break
             if abs(D[-1] - D[-2]) < tol_D:
                 break
         return D
