@@ -64,7 +64,21 @@ class LinearKalman:
     dx/dt = A x + B u + w (E[w w'] = Qc delta(t)), z = H x + v (E[v v'] = R).
     ``predict(dt, segments)`` integrates exactly with piecewise-constant input segments
     [(duration, u), ...] (their durations must sum to dt; None means u = 0).
+
+    Discretisation over an interval dt in the eigenbasis A = W diag(l) W^-1 (computed once per
+    model, i.e. once per strain rate; the matrix exponentials of the augmented and Van Loan
+    matrices, three per frame, were ~10 % of the main job):
+
+        Phi = W diag(exp(l dt)) W^-1,      Gam = W diag(expm1(l dt) / l) W^-1 B,
+        Qd  = W [ (W^-1 Qc W^-H)_ij expm1((l_i + conj l_j) dt) / (l_i + conj l_j) ] W^H,
+
+    (the ratios are dt where the denominator is 0).  The same integrals as ``zoh`` and
+    ``van_loan``, exact up to round-off times cond(W); a model whose eigenvector matrix is
+    ill-conditioned (cond > ``MODAL_COND_MAX``, e.g. a critically damped stage, which is not
+    diagonalisable) is discretised by those matrix exponentials instead.
     """
+
+    MODAL_COND_MAX = 1e6
 
     def __init__(self, A, B, Qc, H, R, x0, P0):
         self.set_model(A, B, Qc)
@@ -78,14 +92,44 @@ class LinearKalman:
         self.B = np.asarray(B, float).reshape(self.A.shape[0], -1)
         self.Qc = np.asarray(Qc, float)
         self._cache = {}
+        self._modal = None
+
+    def _modal_basis(self):
+        """(l, W, W^-1 B, W^-1 Qc W^-H, W^H) of A, or False when W is ill-conditioned."""
+        if self._modal is None:
+            lam, W = np.linalg.eig(self.A)
+            if not np.all(np.isfinite(W)) or np.linalg.cond(W) > self.MODAL_COND_MAX:
+                self._modal = False
+            else:
+                Wi = np.linalg.inv(W)
+                self._modal = (lam, W, Wi @ self.B, Wi @ self.Qc @ Wi.conj().T, W.conj().T, Wi)
+        return self._modal
+
+    @staticmethod
+    def _phi1(z, dt):
+        """expm1(z dt) / z, dt where z == 0."""
+        zero = z == 0
+        safe = np.where(zero, 1.0, z)
+        return np.where(zero, dt, np.expm1(safe * dt) / safe)
+
+    def _disc_modal(self, basis, dt):
+        lam, W, WiB, Qm, WH, Wi = basis
+        Phi = ((W * np.exp(lam * dt)) @ Wi).real
+        Gam = (W @ (self._phi1(lam, dt)[:, None] * WiB)).real
+        Qd = (W @ (Qm * self._phi1(lam[:, None] + lam.conj()[None, :], dt)) @ WH).real
+        return Phi, 0.5 * (Qd + Qd.T), Gam
 
     def _disc(self, dt):
         key = round(dt, 12)
         hit = self._cache.get(key)
         if hit is None:
-            Phi, Qd = van_loan(self.A, self.Qc, dt)
-            _, Gam = zoh(self.A, self.B, dt)
-            hit = (Phi, Qd, Gam)
+            basis = self._modal_basis()
+            if basis:
+                hit = self._disc_modal(basis, dt)
+            else:
+                Phi, Qd = van_loan(self.A, self.Qc, dt)
+                _, Gam = zoh(self.A, self.B, dt)
+                hit = (Phi, Qd, Gam)
             if len(self._cache) > 64:
                 self._cache.clear()
             self._cache[key] = hit
