@@ -50,7 +50,7 @@ class MasterSpec(_Strict):
     base: Literal["jacobi", "gauss_seidel"] | None = None
     control: Literal["local", "global"] | None = None
     rates: dict[str, int] | None = None
-    method: Literal["Radau", "BDF", "LSODA"] | None = None
+    method: Literal["Radau", "BDF", "LSODA", "CVODES"] | None = None
     rtol: float | None = Field(None, gt=0)
     loop_solver: Literal["fixed_point", "newton"] | None = None
     compiled: bool | None = None

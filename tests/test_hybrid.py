@@ -256,3 +256,29 @@ def test_hybrid_equals_the_monolithic_reference_on_the_fluidic_valve_bench():
     e_gs = max(errors(gs.arrays, ref.arrays, FLUIDIC_SIGNALS).values())
     assert e_h <= 3e-4, e_h
     assert e_gs > 10 * e_h       # the reference resolves what the 1 ms coupling misses
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tol", [1e-3, 1e-5])
+def test_cvodes_meets_its_tolerance_on_the_fluidic_valve_bench(tol):
+    """hybrid with ``method: CVODES`` (one cold-started CVODES solve per communication interval)
+    against the monolithic solve at 1e-8 on pumps + chip + two valves: error <= 3 x tolerance.
+    A block without a compiled form (the numpy path) is refused before the run."""
+    from pathlib import Path
+    from cosim.run import run_scenario
+    from cosim.scenario import read_scenario
+    from components.studies.benchmarks import FLUIDIC_SIGNALS, errors
+    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "bench_fluidic_valve.yaml"
+
+    def run(master):
+        spec, raw = read_scenario(scenario, ["duration=40 ms", master])
+        out = run_scenario(spec, raw, progress=False, plots=False)
+        assert out.complete, out.error
+        return out
+    ref = run("master={type: monolithic, step: 1 ms, rtol: 1e-8}")
+    cv = run("master={type: hybrid, step: 1 ms, tolerance: %g, method: CVODES}" % tol)
+    assert max(errors(cv.arrays, ref.arrays, FLUIDIC_SIGNALS).values()) <= 3 * tol
+    from cosim.errors import ScenarioError
+    spec, raw = read_scenario(scenario, ["duration=1 ms", "master={type: hybrid, step: 1 ms, method: CVODES, compiled: false}"])
+    with pytest.raises(ScenarioError, match="CVODES"):
+        run_scenario(spec, raw, progress=False, plots=False)

@@ -48,8 +48,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 SCEN = ROOT / "scenarios"
-MASTERS = ("jacobi", "gauss_seidel", "multirate", "adaptive", "hybrid")
-TOLERANCE_MASTERS = ("adaptive", "hybrid")
+MASTERS = ("jacobi", "gauss_seidel", "multirate", "adaptive", "hybrid", "hybrid_cvodes")
+TOLERANCE_MASTERS = ("adaptive", "hybrid", "hybrid_cvodes")
 
 FLUIDIC_SIGNALS = ["chip.p_inlet", "chip.p_centre", "chip.p_valve_left", "chip.p_valve_right",
                    "valve_left.gap", "valve_right.gap"]
@@ -105,8 +105,9 @@ def errors(arrays: dict, ref: dict, signals: list[str]) -> dict[str, float]:
 
 
 def master_override(kind: str, value: float, rates: dict | None, hybrid_step: float = 1e-3) -> str:
-    if kind == "hybrid":
-        return "master={type: hybrid, step: %r s, tolerance: %g}" % (hybrid_step, value)
+    if kind in ("hybrid", "hybrid_cvodes"):
+        method = ", method: CVODES" if kind == "hybrid_cvodes" else ""
+        return "master={type: hybrid, step: %r s, tolerance: %g%s}" % (hybrid_step, value, method)
     if kind == "adaptive":
         return ("master={type: adaptive, step: 1 ms, tolerance: %g, base: gauss_seidel, control: global, "
                 "min_step: 1e-7 s}" % value)
@@ -199,7 +200,9 @@ def trajectory_error(arrays: dict, ref: dict) -> dict:
 def realtime(quick: bool, log) -> dict:
     """Real-time factors (device time / wall time of the simulation itself, summary.json's
     ``device_time_s`` / ``wall_time_s``) of hold_and_ramp, ideal and rendered camera, for
-    Gauss-Seidel at 1 ms and the hybrid master (compiled, jit), interleaved in this process,
+    Gauss-Seidel at 1 ms, the hybrid master (Radau, compiled, jit) and the hybrid master with
+    CVODES at tolerance 3e-5 (its solver rtol 1e-6: on bench_fluidic_valve, 0.15 s, the setting
+    whose error equals Radau's at 1e-3), interleaved in this process,
     each with its cell-trajectory error against HR_REFERENCE (the hybrid master at tolerance
     1e-5 with transport and cell at 1 ms; Gauss-Seidel at 0.25 ms did not finish 12 s in 15 min
     at load 10).  Both masters hold the valve command to the next 1 kHz DAC instant (the
@@ -207,7 +210,8 @@ def realtime(quick: bool, log) -> dict:
     dur = "duration=4 s" if quick else "duration=12 s"
     masters = {"reference": HR_REFERENCE,
                "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
-               "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP}
+               "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
+               "hybrid_cvodes": "master={type: hybrid, step: %r s, tolerance: 3e-5, method: CVODES}" % HR_HYBRID_STEP}
     out = {"setup": f"hold_and_ramp.yaml, {dur.split('=')[1]}, reference {HR_REFERENCE.split('=', 1)[1]}, "
                     f"load {'%.2f %.2f %.2f' % os.getloadavg()} at start"}
     for camera in ("ideal", "render"):

@@ -41,10 +41,18 @@ CasADi function with its exact Jacobian (cosim.masters.block_casadi; ``compiled:
 keeps the component-by-component numpy path, ``jit: true`` compiles to machine code at
 set-up).  Measured on hold_and_ramp (ideal camera, 4 s, load ~8 on 2 cores): one chip
 right-hand side 0.4-0.8 ms in numpy, 4 us jit-compiled; the whole run 9.7 s -> 4.2 s (SX
-virtual machine) -> 3.2 s (jit), after which the solver is ~10 % of the run and the
-co-simulation transport/cell, the controller samples and the recording dominate.  With
-scipy's Radau kept as the integrator, CasADi's CVODES was not needed: the solver's own
-Python overhead is no longer the bottleneck.
+virtual machine) -> 3.2 s (jit).  Radau's Newton matrices are factorised and solved by LAPACK's
+getrf/getrs directly (``lapack_lu``; scipy.linalg's lu_factor/lu_solve cost ~0.3 ms a call in
+wrappers on this 14-state block).
+
+``method: CVODES`` (SUNDIALS through CasADi, ``CvodesInterval``) integrates each
+communication interval in one compiled call from a cold start; it needs the compiled block and
+no state events.  Measured (BENCHMARKS.md): on bench_fluidic_valve (0.15 s) about 2x faster
+than Radau at equal error (error 2.9e-5 in 1.37 s vs Radau at 1e-3: 2.5e-5 in 2.82 s), but its
+error per tolerance is larger (3-5x at 1e-5 with rtol = 0.1 tol, hence ``CVODES_SAFETY``), and on
+the main job at equal plant error it is not faster (2 s, ideal camera: the stagnation point
+within 2.8e-9 m of Radau 1e-6 in 6.0 s at CVODES 1e-6, Radau 1e-3 within 7.5e-12 m in 7.8 s):
+every 5 ms interval restarts its BDF at order 1.  Radau stays the default.
 
 Every communication point and every event is the end of a solver step (the solver's bound
 moves to it): values handed to other components are the error-controlled step ends, never
@@ -63,6 +71,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import BDF, Radau
+from scipy.linalg.lapack import dgetrf, dgetrs, zgetrf, zgetrs
 from scipy.optimize import brentq
 
 from ..component import ComponentError, ContinuousComponent, DiscreteComponent, Status
@@ -70,7 +79,54 @@ from ..errors import ScenarioError
 from .base import Master
 from .block import ContinuousBlock
 
-SOLVERS = {"Radau": Radau, "BDF": BDF}
+SOLVERS = {"Radau": Radau, "BDF": BDF, "CVODES": None}
+
+
+def lapack_lu(solver) -> None:
+    """Give a scipy Radau/BDF solver (dense Jacobian) LAPACK's getrf/getrs for its Newton
+    matrices.  The same factorisation and solve as scipy.linalg's lu_factor/lu_solve, which
+    it calls through wrappers costing ~0.3 ms a call on the 14-state block of the main job (getrf
+    + getrs: ~0.05 ms; tens of thousands of calls per run)."""
+    def lu(A):
+        solver.nlu += 1
+        f = zgetrf if np.iscomplexobj(A) else dgetrf
+        LU, piv, _info = f(A, overwrite_a=True)
+        return LU, piv
+
+    def solve_lu(LU, b):
+        f = zgetrs if np.iscomplexobj(LU[0]) else dgetrs
+        return f(LU[0], LU[1], b, overwrite_b=True)[0]
+    solver.lu, solver.solve_lu = lu, solve_lu
+
+
+CVODES_SAFETY = 0.3   # on top of ``safety``: with rtol = 0.1 tol CVODES's global error on bench_fluidic_valve was 4.9 tol at 1e-5 (40 ms)
+
+
+class CvodesInterval:
+    """CVODES (SUNDIALS; variable-order BDF, Newton on CasADi's exact Jacobian) over one
+    interval [t0, t0 + h] of the compiled block, from a cold start each call (an interval ends
+    at a communication point or an event, where the outside inputs P may jump).
+
+    The block is integrated in scaled time and states, tau = (t - t0) / h in [0, 1] and
+    z = X / s (s: the states' nominal values), dz/dtau = h F(t0 + tau h, s z, P) / s, so one
+    compiled integrator serves every interval and CVODES's scalar absolute tolerance is the
+    per-state atol_i = rtol s_i of the Radau path."""
+
+    def __init__(self, compiled, scale: np.ndarray, rtol: float, max_steps: int):
+        import casadi as ca
+        n, n_p = len(scale), len(compiled._p)
+        z, tau, q = ca.SX.sym("z", n), ca.SX.sym("tau"), ca.SX.sym("q", 2 + n_p)
+        s = ca.DM(scale)
+        ode = q[1] * compiled.F(q[0] + tau * q[1], s * z, q[2:]) / s
+        self.fun = ca.integrator("block_cvodes", "cvodes", {"x": z, "p": q, "t": tau, "ode": ode}, 0.0, 1.0,
+                                 {"abstol": rtol, "reltol": rtol, "max_num_steps": int(max_steps)})
+        self.scale = np.asarray(scale, float)
+        self._p = compiled._p
+
+    def __call__(self, t0: float, t1: float, X: np.ndarray) -> np.ndarray:
+        q = np.concatenate([[t0, t1 - t0], self._p])
+        z = self.fun(x0=X / self.scale, p=q)["xf"]
+        return np.asarray(z, float).ravel() * self.scale
 
 
 def classify(system) -> tuple[list[str], list[str], list[str]]:
@@ -112,6 +168,14 @@ class HybridMaster(Master):
         self.tolerance, self.safety = float(tolerance), float(safety)
         self.solver_class = SOLVERS[method]
         self._radau = method == "Radau"
+        self._cvodes = None
+        if method == "CVODES":
+            if not self.compiled or self.block.has_indicators:
+                raise ValueError("hybrid method CVODES needs a compiled block (every component with a CasADi "
+                                 "form) without state events")
+            scale = np.concatenate([np.asarray(c.state_nominal(), float) for c in self.block.comps])
+            self._cvodes = CvodesInterval(self.block.compiled, scale, CVODES_SAFETY * self.safety * self.tolerance,
+                                          max_steps)
         self.max_steps, self.event_delta, self.event_tol = int(max_steps), float(event_delta), float(event_tol)
         self.min_step = float(min_step)
         self.atol = None if atol is None else float(atol)
@@ -155,6 +219,7 @@ class HybridMaster(Master):
         self._jac_calls = 0
         self._solver = self.solver_class(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
                                          jac=self._jacobian, **opts)
+        lapack_lu(self._solver)     # the block Jacobian is dense
         if keep and self._radau:   # the size it wanted before the restart (BDF's differences are scaled to h)
             self._solver.h_abs = self._last_h
         self._dense = None
@@ -217,6 +282,11 @@ class HybridMaster(Master):
         if len(self._X) == 0:
             self.block.load(t_end, self._X)
             return t_end
+        if self._cvodes is not None:
+            self._X = self._cvodes(t, t_end, self._X)
+            self.solver_steps += 1
+            self.block.load(t_end, self._X)
+            return t_end
         if self._solver is None:
             self._start(t, self._X, t_end)
         s = self._solver
@@ -277,10 +347,12 @@ class HybridMaster(Master):
     def _settle(self, t):
         """After events: the block restarts if its outside inputs changed (a discontinuity)."""
         u = self.block.outside_inputs()
-        if self._solver is not None and not np.array_equal(u, self._outside):
+        changed = self._outside is None or not np.array_equal(u, self._outside)
+        if changed and self._solver is not None:
             self._solver, self._pending = None, None
         self._outside = u
-        self.block.load(t, self._X)
+        if changed:        # else the block is as _integrate (or a rollback) loaded it at t
+            self.block.load(t, self._X)
         self._refresh()
 
     def _cosim_step(self, t, h, before):
