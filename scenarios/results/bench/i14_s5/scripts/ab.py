@@ -1,10 +1,11 @@
 """Interleaved A/B/A/B of the main job (hold_and_ramp.yaml) with one speed change switched off (A) and on (B).
 
-python ab.py VARIANT [--set KEY=VALUE ...]; VARIANT names a switch in SWITCHES.  Prints per run the wall
+python ab.py VARIANT [--reps N] [--set KEY=VALUE ...]; VARIANT names a switch in SWITCHES.  Prints per run the wall
 time of the simulation (summary.json wall_time_s), capture, levels, loss and the controller's RMS, and
 the max |x - x_A| of the cell over the run between the variants (equal results: round-off)."""
 import sys, tempfile, time
 import numpy as np
+import cosim.masters.hybrid as H
 import cosim.run as R
 from cosim.scenario import read_scenario
 from components.control.tracker import LinearKalman
@@ -30,7 +31,6 @@ def expm_perturbed(on):
     LinearKalman._disc = disc
 
 
-import cosim.masters.hybrid as H
 _lapack_lu = H.lapack_lu
 
 
