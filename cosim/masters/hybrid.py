@@ -43,16 +43,16 @@ set-up).  Measured on hold_and_ramp (ideal camera, 4 s, load ~8 on 2 cores): one
 right-hand side 0.4-0.8 ms in numpy, 4 us jit-compiled; the whole run 9.7 s -> 4.2 s (SX
 virtual machine) -> 3.2 s (jit).  Radau's Newton matrices are factorised and solved by LAPACK's
 getrf/getrs directly (``lapack_lu``; scipy.linalg's lu_factor/lu_solve cost ~0.3 ms a call in
-wrappers on this 14-state block).
+wrappers on the main job's 29-state block, getrf + getrs ~0.02-0.05 ms).
 
 ``method: CVODES`` (SUNDIALS through CasADi, ``CvodesInterval``) integrates each
 communication interval in one compiled call from a cold start; it needs the compiled block and
-no state events.  Measured (BENCHMARKS.md): on bench_fluidic_valve (0.15 s) about 2x faster
-than Radau at equal error (error 2.9e-5 in 1.37 s vs Radau at 1e-3: 2.5e-5 in 2.82 s), but its
-error per tolerance is larger (3-5x at 1e-5 with rtol = 0.1 tol, hence ``CVODES_SAFETY``), and on
-the main job at equal plant error it is not faster (2 s, ideal camera: the stagnation point
-within 2.8e-9 m of Radau 1e-6 in 6.0 s at CVODES 1e-6, Radau 1e-3 within 7.5e-12 m in 7.8 s):
-every 5 ms interval restarts its BDF at order 1.  Radau stays the default.
+no state events.  Measured (BENCHMARKS.md, issue 14 fourth session): on bench_fluidic_valve
+(0.15 s) 1.3-2x faster than Radau at equal error, its error per tolerance larger (4.9 at 1e-5
+with rtol = 0.1 tol, hence ``CVODES_SAFETY``); on the main job (`cosim bench --only realtime`)
+CVODES at 3e-5 is 1.4x Radau's speed with the ideal camera (0.8x rendered) at a cell-trajectory
+error of 0.14 um against Radau's 0.078 um and Gauss-Seidel 1 ms's 0.087 um, so not at equal
+error: every 5 ms interval restarts its BDF at order 1.  Radau stays the default.
 
 Every communication point and every event is the end of a solver step (the solver's bound
 moves to it): values handed to other components are the error-controlled step ends, never
@@ -85,7 +85,7 @@ SOLVERS = {"Radau": Radau, "BDF": BDF, "CVODES": None}
 def lapack_lu(solver) -> None:
     """Give a scipy Radau/BDF solver (dense Jacobian) LAPACK's getrf/getrs for its Newton
     matrices.  The same factorisation and solve as scipy.linalg's lu_factor/lu_solve, which
-    it calls through wrappers costing ~0.3 ms a call on the 14-state block of the main job (getrf
+    it calls through wrappers costing ~0.3 ms a call on a 14-30-state matrix (getrf
     + getrs: ~0.05 ms; tens of thousands of calls per run)."""
     def lu(A):
         solver.nlu += 1
