@@ -58,6 +58,23 @@ def test_casadi_form_is_the_numpy_form_to_round_off(device, scenario, name):
         assert np.all(np.abs(y - y_np) <= 1e-11 * np.maximum(np.abs(y_np), 1e-30)), name
 
 
+def test_the_casadi_chip_takes_its_default_gaps_and_zero_flows_for_unconnected_inputs(device):
+    """An unconnected input is NaN: the numpy chip uses gap_*_default and zero source flow.
+    The CasADi form must too (a symbolic ``v != v`` is simplified away to 0, which gave a
+    hybrid run with unconnected gaps 1e-4 of the outflow)."""
+    system, _ = device
+    comp = system.components["chip"]
+    f = comp.casadi_form()
+    x = np.asarray(comp.x, float)
+    u = comp.u.copy()
+    u[0:2] = 1e-11, 2e-12
+    u[2:6] = np.nan
+    dx, y = (np.asarray(v).ravel() for v in f(0.0, x, u))
+    assert np.all(np.isfinite(dx)) and np.all(np.isfinite(y))
+    np.testing.assert_allclose(dx, comp.derivatives(0.0, x, u), rtol=1e-11, atol=1e-30)
+    np.testing.assert_allclose(y, comp.outputs(0.0, x, u), rtol=1e-11, atol=1e-30)
+
+
 def test_compiled_jacobian_matches_central_differences(device):
     """The exact (algorithmic) dF/dX against central differences of the block's F, and F
     against the component-by-component numpy path.  (The numpy path's forward-difference

@@ -27,8 +27,10 @@ _ODD = range(1, 31, 2)
 
 
 def nan_to(v, default: float):
-    """``default`` where v is NaN (if_else_zero does not propagate the unused branch)."""
-    return ca.if_else(v != v, default, v)
+    """``default`` where v is not finite (an unconnected input is NaN), as the numpy form does.
+    Not ``v != v``: CasADi simplifies that to 0 symbolically; if_else_zero does not propagate
+    the unused branch."""
+    return ca.if_else(ca.fabs(v) < ca.inf, v, default)
 
 
 def rect_duct_resistance(mu: float, length: float, width: float, height):
@@ -75,7 +77,7 @@ def chip_function(chip) -> ca.Function:
     if u.numel() > 7:                    # CompliantChipNetwork: extra compliances at the pump-fed nodes
         for k, node in enumerate(chip.source_nodes):
             e = u[6 + k]
-            Cc[c.index(idx[node])] += ca.if_else(ca.logic_and(e == e, e > 0), e, 0.0)
+            Cc[c.index(idx[node])] += ca.if_else(ca.logic_and(ca.fabs(e) < ca.inf, e > 0), e, 0.0)
     G_red = G[c, c] + G[c, a] @ Pc[a, :] if a else G[c, c]
     K = Bq[c, :] - G[c, a] @ Pq[a, :] if a else Bq[c, :]
     pc = x[:nc]
