@@ -24,7 +24,8 @@ integrate these together (model-exchange view, FMI 2 ME).  Optional, for those m
   locates every sign change of z by root finding on its dense output and then calls
   ``state_event(t, x, u, which) -> x_new`` (the re-initialisation, e.g. a contact).
 * ``next_event_time(t)`` (time events: sample instants, profile breakpoints): the solver
-  stops there, so a discontinuity of f is never stepped over.
+  stops there, so a discontinuity of f is never stepped over; ``time_event(t, x, u) -> x_new``
+  re-sets a discrete part of the state that changes at such an instant (a stepper's count).
 * ``held_inputs() -> {input name: T}`` (a DAC's zero-order hold, FMI 3 clocked inputs): the
   component takes that input only at the instants k T and holds it in between; the hybrid
   master feeds its continuous form the value latched at the last k T.
@@ -309,6 +310,11 @@ class ContinuousComponent(Component):
     def event_indicators(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """State-event indicators z(t, x, u); an event is a sign change of one entry."""
         return _NO_INDICATORS
+
+    def time_event(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The state after the block's time event at ``t`` (this component's or another's): re-set
+        what is due at t, leave the rest; x unchanged by default."""
+        return x
 
     def state_event(self, t: float, x: np.ndarray, u: np.ndarray, which: np.ndarray) -> np.ndarray:
         """The state after the state events ``which`` (booleans over z) at ``t``."""

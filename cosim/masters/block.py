@@ -150,6 +150,14 @@ class ContinuousBlock:
         z = [c.event_indicators(t, c.x, c.u) for c in self.comps]
         return np.concatenate(z) if z else np.zeros(0)
 
+    def apply_time_events(self, t: float, X: np.ndarray) -> np.ndarray:
+        """The states after a time event at t (each component's ``time_event``)."""
+        self.load(t, X)
+        X = X.copy()
+        for comp, sl in zip(self.comps, self.slices):
+            X[sl] = comp.time_event(t, comp.x.copy(), comp.u)
+        return X
+
     def apply_state_events(self, t: float, X: np.ndarray, which: np.ndarray) -> np.ndarray:
         self.load(t, X)
         X = X.copy()

@@ -52,7 +52,7 @@ Radau's dense output between its collocation points, which is not error controll
 there, the valve current's 0.1 ms transient after a command step came out interpolated over
 a ~0.1 s step, and the main job lost the cell before capture).  The solver restarts (a new
 solver object) only at a time event of a block component (a profile breakpoint is a
-discontinuity of F) and where the block's outside inputs changed.  State events (``event_indicators``) are located on
+discontinuity of F; its ``time_event`` may re-set states there) and where the block's outside inputs changed.  State events (``event_indicators``) are located on
 the dense output by Brent's method to ``event_tol`` (1e-12 s) and the state is re-set by
 ``state_event``.  A restart keeps the last Jacobian and the last step size, and a step cut
 short by the bound keeps the size the solver wanted (Radau; the solver re-evaluates the
@@ -219,6 +219,8 @@ class HybridMaster(Master):
             return t_end
         if self._solver is None:
             self._start(t, self._X, t_end)
+        else:   # an event time computed from the state (a stepper's next micro-step) as propose() saw it
+            self._block_event = self._bound(t)
         s = self._solver
         if s.t < t_end and s.t_bound != t_end:
             s.t_bound, s.status = t_end, "running"
@@ -241,7 +243,9 @@ class HybridMaster(Master):
                 self._z = self._z_next
         self._X = s.y.copy()
         self.block.load(s.t, self._X)
-        if s.t >= self._block_event:      # a block time event: F is discontinuous there
+        if s.t >= self._block_event:      # a block time event: F is discontinuous there, states may be re-set
+            self._X = self.block.apply_time_events(s.t, self._X)
+            self.block.load(s.t, self._X)
             self._solver = None
         return s.t
 
