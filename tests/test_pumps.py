@@ -1,11 +1,14 @@
 """SyringePump: exact step volumes, pulse-train frequency, profiles, errors, events."""
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from components.fluidics.chip import ChipNetwork
 from components.fluidics.pumps import SyringePump
+from cosim.component import DiscreteComponent
+from cosim.system import Connection, System
+from cosim.variables import output, parameter
 
 UL_MIN = 1e-9 / 60
 
@@ -99,12 +102,30 @@ def test_accuracy_and_reproducibility():
     assert biased.get_output("volume") == pytest.approx(10e-9 * 1.0035, rel=1e-12)
 
 
+PROFILE = [{"t": 0, "q": "1 uL/min"}, {"t": "2 s", "q": "3 uL/min", "ramp": True}, {"t": "5 s", "q": "0 uL/min"}]
+
+
 def test_profile_breakpoints_are_events():
-    pump = SyringePump("p", profile=[{"t": 0, "q": "1 uL/min"}, {"t": "2 s", "q": "3 uL/min", "ramp": True},
-                                     {"t": "5 s", "q": "0 uL/min"}])
+    pump = SyringePump("p", profile=PROFILE, fidelity="mean")
     assert pump.next_event_time(0.0) == pytest.approx(2.0)
     assert pump.next_event_time(2.0) == pytest.approx(5.0)
     assert pump.next_event_time(5.0) is None
+
+
+def test_pulse_micro_step_instants_are_events_on_constant_and_ramped_segments():
+    """Each event is the instant the ideal volume reaches the next k dV: checked against the
+    profile's exact integral (the count advanced as the master's time_event does)."""
+    pump = SyringePump("p", profile=PROFILE, syringe_volume=250e-9, stroke=60e-3, reproducibility=0.0)
+    t, instants = 0.0, []
+    while (te := pump.next_event_time(t)) is not None:
+        pump.x[0] = pump.profile.integral(te)
+        pump.x = pump.time_event(te, pump.x, pump.u)
+        instants.append(te)
+        t = te
+    steps = [te for te in instants if te not in (2.0, 5.0)]
+    assert len(steps) == math.floor(pump.profile.integral(5.0) / pump.step_volume + 1e-9)
+    levels = np.array([pump.profile.integral(te) for te in steps]) / pump.step_volume
+    np.testing.assert_allclose(levels, np.arange(1, len(steps) + 1), rtol=0, atol=1e-9)
 
 
 def test_end_of_stroke_stalls():
@@ -162,15 +183,78 @@ def test_pulse_train_with_rise_conserves_volume_into_the_compliant_chip():
     assert abs(y["volume_pumped"] - y["volume_out"] - y["volume_stored"]) <= 1e-12 * y["volume_pumped"]
 
 
-def test_pulse_fidelity_under_a_master_that_integrates_the_mean_form_is_refused(tmp_path, capsys):
-    # the hybrid master integrates derivatives/outputs, which deliver the mean flow: a pulse
-    # pump there would silently lose its ripple (the main job read identically in both)
-    from cosim.cli import main
+class FlowSetpoint(DiscreteComponent):
+    """Commands 2 and 3 uL/min in turn every 40 ms (a controller's set point, held)."""
+    variables = (parameter("period", "s", 0.04, "sample period", min=1e-3, max=1.0),
+                 output("q", "m^3/s", 0.0, "commanded flow"))
 
-    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "hold_and_ramp.yaml"
-    out = tmp_path / "run"
-    code = main(["run", str(scenario), "--out", str(out), "--quiet", "--no-plots",
-                 "--set", "components.pump_main.parameters.fidelity=pulse"])
-    err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and "components.pump_main.parameters.fidelity" in err[0]
-    assert not out.exists()
+    @property
+    def sample_period(self):
+        return self.p.period
+
+    def sample(self, t_k, u):
+        self.y[0] = (2.0 if round(t_k / self.p.period) % 2 == 0 else 3.0) * UL_MIN
+
+
+def _pump_into_chip(mode):
+    pump = SyringePump("pump", syringe_volume=250e-9, stroke=60e-3, reproducibility=0.0, mode=mode,
+                       profile="2 uL/min")                                      # 40 micro-steps/s
+    chip = ChipNetwork("chip", width=100e-6, gap_left_default=30e-6, gap_right_default=30e-6,
+                       syringe_compliance_main=8e-14 + 2.45e-13)              # barrel + plunger seal
+    chip.set_inputs({"gap_left": 30e-6, "gap_right": 30e-6})    # (NaN = default: not in the CasADi form)
+    comps, links = {"pump": pump, "chip": chip}, [Connection("pump.q", "chip.q_main")]
+    if mode == "follow":
+        comps["setpoint"] = FlowSetpoint("setpoint")
+        links.append(Connection("setpoint.q", "pump.q_command"))
+    return System(comps, links), pump, chip
+
+
+def _exact_delivered(pump, t, q_of):
+    """dV sum_k [1 - (1 + w s_k) exp(-w s_k)]: step instants from the exact ideal volume."""
+    grid = np.linspace(0.0, t, 600001)
+    ideal = np.concatenate([[0.0], np.cumsum(q_of(grid[:-1] + 0.5 * np.diff(grid)) * np.diff(grid))])
+    n = int(math.floor(ideal[-1] / pump.step_volume + 1e-9))
+    t_k = np.interp(pump.step_volume * np.arange(1, n + 1), ideal, grid)
+    s = t - t_k
+    w = pump.omega
+    return pump.step_volume * np.sum(1 - (1 + w * s) * np.exp(-w * s))
+
+
+@pytest.mark.parametrize("mode", ["profile", pytest.param("follow", marks=pytest.mark.slow)])
+def test_pulse_pump_into_a_compliant_chip_hybrid_equals_gauss_seidel_small_step(mode):
+    """The continuous pulse form (micro-steps as time events, the rise as two states) under the
+    hybrid master against the exact do_step under Gauss-Seidel 0.1 ms: the delivered volume is
+    the closed-form rise sum, the chip receives all of it, and the pump-node pressure agrees."""
+    from cosim.masters import MASTERS
+
+    q_of = (lambda t: np.full_like(t, 2.0 * UL_MIN)) if mode == "profile" else \
+        (lambda t: np.where(np.floor(t / 0.04 + 1e-9) % 2 == 0, 2.0, 3.0) * UL_MIN)
+    T, runs = 0.15, {}
+    for master, kw in (("hybrid", {"tolerance": 1e-4}), ("gauss_seidel", {})):
+        system, pump, chip = _pump_into_chip(mode)
+        m = MASTERS[master](system, 5e-3 if master == "hybrid" else 2.5e-4, **kw)
+        trace = []
+        m.run(T, on_step=lambda t: trace.append((t, chip.get_output("p_pump_main"))))
+        runs[master] = (np.array(trace), pump.get_output("volume"), chip.get_output("volume_pumped"))
+    exact = _exact_delivered(pump, T, q_of)
+    assert exact > 5 * pump.step_volume
+    for master, (_trace, vol, pumped) in runs.items():
+        assert vol == pytest.approx(exact, abs=1e-3 * pump.step_volume), master
+        assert pumped == pytest.approx(vol, rel=1e-9), master
+    (th, ph), (tg, pg) = runs["hybrid"][0].T, runs["gauss_seidel"][0].T
+    assert np.max(np.abs(ph - np.interp(th, tg, pg))) < 1e-3 * np.max(np.abs(pg))
+
+
+@pytest.mark.parametrize("mode", ["profile", "follow"])
+def test_pulse_casadi_form_is_the_numpy_form(mode):
+    pump = SyringePump("p", syringe_volume=250e-9, stroke=60e-3, mode=mode, fill_volume=1e-10,
+                       profile=[{"t": 0, "q": "1 uL/min"}, {"t": "1 s", "q": "-2 uL/min", "ramp": True}])
+    f = pump.casadi_form()
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        t = rng.uniform(0, 2)
+        x = np.array([rng.uniform(-1e-11, 1.2e-10), rng.integers(0, 100), rng.normal(0, 1e-11), rng.normal(0, 1e-10)])
+        u = np.array([rng.normal(0, 2e-11)])
+        dx, y = (np.asarray(v).ravel() for v in f(t, x, u))
+        np.testing.assert_allclose(dx, pump.derivatives(t, x, u), rtol=1e-12, atol=0)
+        np.testing.assert_allclose(y, pump.outputs(t, x, u), rtol=1e-12, atol=0)

@@ -3,8 +3,10 @@
 Same model as SyringePump.derivatives/outputs (components.fluidics.pumps, thesis 4.5):
 dV/dt = gain q(t), q(t) = q_command (follow mode) or the piecewise-constant / -linear profile
 (FlowProfile.rate), held at 0 when the syringe is empty (V >= fill, pushing) or back at its
-start (V <= 0, pulling); outputs q, the delivered volume (whole micro-steps for the ``pulse``
-fidelity), the plunger travel and the micro-step frequency.
+start (V <= 0, pulling); ``pulse`` fidelity adds the count n (dn/dt = 0, re-set at the
+micro-step events) and the critically damped rise V'' = w^2 (n dV - V) - 2 w V' of the
+delivered volume, whose rate V' is then the flow q; outputs q, the delivered volume, the
+plunger travel and the micro-step frequency.
 """
 from __future__ import annotations
 
@@ -22,14 +24,18 @@ def piecewise_profile(t, ts, vs, ramps):
 
 def pump_function(pump) -> ca.Function:
     """f(t, x, u) -> (dx/dt, y) of a set-up SyringePump."""
-    t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 1), ca.SX.sym("u", 1)
+    t, x, u = ca.SX.sym("t"), ca.SX.sym("x", len(pump.states)), ca.SX.sym("u", 1)
     prof = pump.profile
     command = u[0] if prof is None else piecewise_profile(t, prof.ts, prof.qs, prof.ramps)
     q = pump.gain * command
     stop = ca.logic_or(ca.logic_and(x[0] >= pump.fill, q > 0), ca.logic_and(x[0] <= 0, q < 0))
     q = ca.if_else(stop, 0.0, q)
-    v = ca.fmin(ca.fmax(x[0], 0.0), pump.fill)
-    if pump.p.fidelity != "mean":
-        v = ca.floor(v / pump.step_volume + 1e-9) * pump.step_volume
-    y = ca.vertcat(q, v, v / pump.area, ca.fabs(command) / pump.step_volume)
-    return ca.Function(f"{pump.name}_equations", [t, x, u], [ca.vertcat(q), y], ["t", "x", "u"], ["dx", "y"])
+    rate = ca.fabs(command) / pump.step_volume
+    if pump.pulse:
+        w = pump.omega
+        dx = ca.vertcat(q, 0.0, x[3], w * w * (x[1] * pump.step_volume - x[2]) - 2 * w * x[3])
+        y = ca.vertcat(x[3], x[2], x[2] / pump.area, rate)
+    else:
+        v = ca.fmin(ca.fmax(x[0], 0.0), pump.fill)
+        dx, y = ca.vertcat(q), ca.vertcat(q, v, v / pump.area, rate)
+    return ca.Function(f"{pump.name}_equations", [t, x, u], [dx, y], ["t", "x", "u"], ["dx", "y"])

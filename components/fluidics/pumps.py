@@ -14,9 +14,9 @@ discrete micro-steps of length delta = full_step / microstepping.  Each micro-st
 the volume dV = A delta (A = volume/stroke).  At a commanded mean flow Q the steps come at
 the frequency f = v / delta = Q / dV, so at low rates the flow is a pulse train.  The model
 keeps the *ideal* (continuous) delivered volume V*(t) = gain * int Q_cmd dt as its state and
-delivers floor(V*/dV) dV (``fidelity="pulse"``) or V* itself (``fidelity="mean"``).  Each
-step is an exact volume increment, so the delivered volume is exact at any macro step and
-the output ``q`` is the mean flow over the last step: volume(t+dt) - volume(t) = q dt.
+delivers n dV, n = floor(V*/dV), through the rise below (``fidelity="pulse"``) or V* itself
+(``fidelity="mean"``).  Each step is an exact volume increment, so the delivered volume is
+exact at any macro step.
 
 Micro-step rise (``fidelity="pulse"``): the pusher does not jump; each micro-step is the step
 response of the motor and its load, taken critically damped (the fastest response without
@@ -24,14 +24,21 @@ overshoot) at the natural frequency f_n = ``step_natural_frequency``, w = 2 pi f
 
     V(t) = sum_k dV [1 - (1 + w s_k) exp(-w s_k)],   s_k = t - t_k  (t_k: k-th step time)
 
-i.e. the delivered volume obeys V'' + 2 w V' + w^2 V = w^2 V_stair(t), V_stair the staircase
-floor(V*/dV) dV.  Default f_n 150 Hz: 10-90 % rise 3.36/w = 3.6 ms, within 5 % after 4.74/w =
+i.e. the delivered volume obeys V'' + 2 w V' + w^2 V = w^2 n dV, n = floor(V*/dV) the micro-steps
+taken.  Default f_n 150 Hz: 10-90 % rise 3.36/w = 3.6 ms, within 5 % after 4.74/w =
 5.0 ms ("a few ms"; a stepper-driven carriage rings near 100 Hz, electronics.stackexchange
 174029; the lead screw's friction is taken to damp it critically - an assumption, no PHD 2000
-datasheet value).  The oscillator is propagated exactly between steps; within a macro step
-the step times t_k interpolate V* linearly (exact for constant flow).  The delivered volume
-is still exact bookkeeping: volume(t+dt) - volume(t) = q dt.  ``step_natural_frequency`` of
-the order of 1e5 Hz recovers the instantaneous staircase.
+datasheet value).  ``step_natural_frequency`` of the order of 1e5 Hz recovers the
+instantaneous staircase.
+
+States, pulse fidelity: (V*, n, V, V') -- the ideal volume, the micro-step count, the delivered
+volume and flow.  ``do_step`` propagates the oscillator exactly between steps, the step times
+t_k interpolating V* linearly within the macro step (exact for constant flow); the output q is
+then the mean flow over the step (volume(t+dt) - volume(t) = q dt).  The continuous form
+(hybrid and monolithic masters, and its CasADi twin) is the same ODE, smooth between steps:
+dV*/dt = gain Q_cmd, dn/dt = 0, V'' = w^2 (n dV - V) - 2 w V', q = V'; each micro-step instant
+(V* reaching the next k dV, for a held command or a profile segment in closed form) is a time
+event (``next_event_time``) at which ``time_event`` adds the step to n.
 
 Step size: not given in the thesis.  Default 3.175 um per full step (200-step/rev motor on a
 0.635 mm = 40 TPI lead screw) with 1/16 micro-stepping, 0.198 um per micro-step -- an
@@ -50,9 +57,6 @@ its rubber plunger seal adds ~2.45e-13, see there).  The plunger face moves the 
 stored + swept holds with it.  The pump's ``compliance`` parameter is only carried for
 documentation/wiring; it does not change the pump's output.
 
-The continuous form (monolithic/hybrid masters, and its CasADi twin) knows the mean flow and
-the instantaneous staircase only, not the rise (a pulse train has no smooth form).
-
 End of stroke: the pump stalls (q = 0) once the delivered volume reaches ``fill_volume``
 (withdrawal stops at 0).
 
@@ -65,8 +69,7 @@ Profiles (``profile`` parameter, YAML value as is)
 ``mode: follow`` ignores the profile and follows the input ``q_command`` (held or linearly
 extrapolated over the step, integrated exactly).
 
-Continuous form (for the monolithic master): state ``volume_ideal``, d/dt = gain Q_cmd(t);
-that form only knows the mean flow (the pulse train is a sum of delta functions).
+Continuous form, mean fidelity: the state ``volume_ideal`` alone, d/dt = gain Q_cmd(t).
 """
 from __future__ import annotations
 
@@ -142,6 +145,21 @@ class FlowProfile:
         later = self.ts[self.ts > t * (1 + 1e-12) + 1e-15]
         return float(later[0]) if len(later) else None
 
+    def time_to_deliver(self, t: float, dv: float):
+        """The s > 0 at which int_t^(t+s) q = dv, if that is before the next breakpoint (closed
+        form: q constant or linear on the segment), else None."""
+        q, slope = self.rate(t), 0.0
+        i = int(np.searchsorted(self.ts, t, side="right")) - 1
+        if 0 <= i < len(self.ts) - 1 and self.ramps[i + 1]:
+            slope = (self.qs[i + 1] - self.qs[i]) / (self.ts[i + 1] - self.ts[i])
+        disc = q * q + 2 * slope * dv
+        if disc < 0 or (q == 0 and slope == 0):
+            return None
+        root = math.copysign(math.sqrt(disc), q if q != 0 else dv)
+        s = 2 * dv / (q + root)          # the root of q s + slope s^2 / 2 = dv nearest 0, stable
+        end = self.next_breakpoint(t)
+        return s if s > 0 and (end is None or t + s < end) else None
+
 
 class SyringePump(ContinuousComponent):
     """Stepper syringe pump: exact per-step volume increments; profile or follow mode."""
@@ -168,6 +186,7 @@ class SyringePump(ContinuousComponent):
         output("step_frequency", "Hz", 0.0, "micro-step frequency at the commanded (mean) flow"),
     )
     states = ("volume_ideal",)
+    _TOL = 1e-9   # a micro-step counts once V* is within 1e-9 dV of its level (round-off)
 
     def setup(self):
         p = self.p
@@ -187,48 +206,74 @@ class SyringePump(ContinuousComponent):
         eps = np.random.default_rng(int(p.seed)).normal(0.0, p.reproducibility) if p.reproducibility > 0 else 0.0
         self.gain = (1.0 + p.accuracy_bias) * (1.0 + float(eps))
         self.omega = 2 * math.pi * p.step_natural_frequency
-        self.x = np.zeros(1)
-        self._lag = np.zeros(2)   # pulse: staircase - delivered volume and its rate (m^3, m^3/s)
-        self._last = None  # (t_end, x_end, q_mean, delivered volume) of the last do_step
+        self.pulse = p.fidelity == "pulse"
+        if self.pulse:
+            self.states = ("volume_ideal", "steps", "volume", "flow")
+        self.x = np.zeros(len(self.states))
+        self._last = None  # (t_end, x_end, q_mean) of the last do_step
 
     # ---- helpers ------------------------------------------------------------------
     def command(self, t: float, u) -> float:
         """The commanded (nominal) flow at t."""
         return self.profile.rate(t) if self.profile is not None else float(u[0])
 
-    def delivered(self, v_ideal: float) -> float:
-        if self.p.fidelity == "mean":
-            return v_ideal
-        return math.floor(v_ideal / self.step_volume + 1e-9) * self.step_volume
-
     def _clip(self, v):
         return min(max(v, 0.0), self.fill)
+
+    def _count(self, v: float, pulling: bool = False) -> int:
+        """Micro-steps taken at ideal volume v: floor(v/dV); pulling, a level reached counts as passed."""
+        r = v / self.step_volume
+        return math.ceil(r - self._TOL) - 1 if pulling else math.floor(r + self._TOL)
 
     # ---- continuous form ------------------------------------------------------------
     def derivatives(self, t, x, u):
         q = self.gain * self.command(t, u)
         if (x[0] >= self.fill and q > 0) or (x[0] <= 0 and q < 0):
             q = 0.0
-        return np.array([q])
+        if not self.pulse:
+            return np.array([q])
+        w = self.omega
+        return np.array([q, 0.0, x[3], w * w * (x[1] * self.step_volume - x[2]) - 2 * w * x[3]])
 
     def state_nominal(self):
-        """Delivered volume on the scale of 1 s of 1 uL/min (m^3)."""
-        return np.array([1.7e-11])
+        """Volumes on the scale of 1 s of 1 uL/min (m^3), the flow on 1 uL/min, the count 1."""
+        return np.array([1.7e-11, 1.0, 1.7e-11, 1.7e-11][:len(self.states)])
 
     def outputs(self, t, x, u):
-        vol = self.delivered(self._clip(float(x[0])))
-        q = self.derivatives(t, x, u)[0]
-        return np.array([q, vol, vol / self.area, abs(self.command(t, u)) / self.step_volume])
+        rate = abs(self.command(t, u)) / self.step_volume
+        if self.pulse:
+            return np.array([x[3], x[2], x[2] / self.area, rate])
+        vol = self._clip(float(x[0]))
+        return np.array([self.derivatives(t, x, u)[0], vol, vol / self.area, rate])
 
     def _update_outputs(self):
         y = self.outputs(self.t, self.x, self.u)
         last = self._last
         if last is not None and last[0] == self.t and last[1] == self.x[0]:
             y[0] = last[2]  # co-simulation: mean flow over the last step (volume exact)
-            if self.p.fidelity == "pulse":
-                y[1] = last[3]
-                y[2] = last[3] / self.area
         self.y[:] = y
+
+    def next_event_time(self, t):
+        """The next profile breakpoint or (pulse) micro-step instant after t."""
+        nxt = self.profile.next_breakpoint(t) if self.profile is not None else None
+        if self.pulse:
+            q = self.derivatives(t, self.x, self.u)[0]
+            v, n = float(self.x[0]), float(self.x[1])
+            target = (n + 1) * self.step_volume if q > 0 else n * self.step_volume
+            if q != 0 and 0 <= target <= self.fill:
+                dv = (target - v) / self.gain
+                s = dv / q * self.gain if self.profile is None else self.profile.time_to_deliver(t, dv)
+                if s is not None and s > 0 and (nxt is None or t + s < nxt):
+                    nxt = t + s
+        return nxt
+
+    def time_event(self, t, x, u):
+        """Pulse: the micro-steps due at t join the count n (V and V' are continuous)."""
+        if self.pulse:
+            q = self.derivatives(t, x, u)[0]
+            if q != 0:
+                x[1] = self._count(self._clip(float(x[0])), pulling=q < 0)
+        return x
 
     def _ring(self, lag, s):
         """Propagate (e, e') of e'' + 2 w e' + w^2 e = 0 over s (critically damped, exact)."""
@@ -238,18 +283,18 @@ class SyringePump(ContinuousComponent):
         decay = math.exp(-w * s)
         return np.array([(e + b * s) * decay, (de - w * b * s) * decay])
 
-    def _rise(self, v0, v1, dt):
-        """Lag state after dt; the staircase steps where V* (linear in the step) crosses k dV."""
-        dV, lag, s_done = self.step_volume, self._lag, 0.0
-        n0 = math.floor(v0 / dV + 1e-9)
-        n1 = math.floor(v1 / dV + 1e-9)
+    def _rise(self, n0, lag, v0, v1, dt):
+        """(count, lag) after dt, lag = (n dV - V, -V'); the staircase steps where V* (linear in
+        the step) crosses a level."""
+        dV, s_done = self.step_volume, 0.0
+        n1 = self._count(v1, pulling=v1 < v0)
         sign = 1 if n1 > n0 else -1
         for n in range(n0 + 1, n1 + 1) if n1 > n0 else range(n0, n1, -1):
             s = min(max((n * dV - v0) / (v1 - v0) * dt, s_done), dt)
             lag = self._ring(lag, s - s_done)
             lag = lag + np.array([sign * dV, 0.0])
             s_done = s
-        return self._ring(lag, dt - s_done)
+        return n1, self._ring(lag, dt - s_done)
 
     # ---- exact step ---------------------------------------------------------------------
     def _do_step(self, t, dt):
@@ -259,28 +304,21 @@ class SyringePump(ContinuousComponent):
         else:
             inc = self.u[0] * dt + 0.5 * self.du[0] * dt * dt
         v1 = self._clip(v0 + self.gain * inc)
-        if self.p.fidelity == "pulse":
-            vol0 = self.delivered(self._clip(v0)) - self._lag[0]
-            self._lag = self._rise(self._clip(v0), v1, dt) if dt > 0 else self._lag
-            vol1 = self.delivered(v1) - self._lag[0]
+        if self.pulse:
+            n0, vol0 = int(round(self.x[1])), float(self.x[2])
+            n1, lag = n0, np.array([n0 * self.step_volume - vol0, -self.x[3]])
+            if dt > 0:
+                n1, lag = self._rise(n0, lag, self._clip(v0), v1, dt)
+            vol1 = n1 * self.step_volume - lag[0]
+            self.x = np.array([v1, float(n1), vol1, -lag[1]])
         else:
             vol0, vol1 = v0, v1
+            self.x = np.array([v1])
         q_mean = (vol1 - vol0) / dt if dt > 0 else 0.0
-        self.x = np.array([v1])
-        self._last = (t + dt, v1, q_mean, vol1)
+        self._last = (t + dt, v1, q_mean)
         return Status.OK
-
-    def continuous_form_differs(self):
-        """Pulse fidelity lives in ``do_step`` only: the continuous form delivers the mean flow."""
-        if self.p.fidelity == "pulse":
-            return ("fidelity", "pulse", "the pump's continuous form delivers the mean flow, not the "
-                    "micro-step pulses")
-        return None
 
     def casadi_form(self):
         """The same continuous form as CasADi expressions (components.fluidics.pump_equations)."""
         from components.fluidics.pump_equations import pump_function
         return pump_function(self)
-
-    def next_event_time(self, t):
-        return self.profile.next_breakpoint(t) if self.profile is not None else None
