@@ -1,7 +1,7 @@
 """The standard cross-slot cell stretcher as an assembly (``assembly: components.device:STRETCHER``).
 
 What it holds (thesis chapters 4-5; DESIGN.md section 4): the main and cell syringe pumps in
-follow mode (10 mL plastic syringes, 4.5), the chip network with 100 mm of silicone tubing
+follow mode (250 uL glass syringes, stepper micro-steps with their rise, 4.5), the chip network with 100 mm of silicone tubing
 per pump (4.2, 4.5, appendix G), two PDMS membrane valves driven by the voice coil + drive
 that ``cosim size-actuator`` sizes for a valve that pushes fluid (components/valve/sizing.py:
 K_f 0.2946 N/A, 4 ohm, 0.4 mH, 3.5 g, amplifier 0.0341 V/V, no guide spring), the cell transport from the
@@ -38,7 +38,9 @@ SIZED_VALVE = {"actuator": "A12-17-000A", "force_constant": "0.2946 N/A", "resis
                "viscosity": "${viscosity}", "initial_command": "auto", "initial_p_gauge": "auto"}
 
 CHIP = {"width": "${width}", "viscosity": "${viscosity}", "junction_distance": "${junction_distance}",
-        "tube_length_main": "${tube_length}", "tube_length_cell": "${tube_length}"}
+        "tube_length_main": "${tube_length}", "tube_length_cell": "${tube_length}",
+        # glass barrel, PTFE-tipped plunger: its compliance taken as 0 against the tubing's
+        "syringe_compliance_main": "0 m^3/Pa", "syringe_compliance_cell": "0 m^3/Pa"}
 
 # The standard connections of the device, in one place: [source, target].
 CONNECTIONS = [
@@ -89,12 +91,15 @@ STRETCHER = {
         "valve_gap": "30.2 um",       # mean operating gap of the valves at the bias (commissioning)
     },
     "components": {
+        # 250 uL gastight glass syringes (Hamilton 1725 class, 60 mm stroke; the thesis's 4.5
+        # suggests small syringes) in pulse fidelity: with the 10 mL syringes the stepper's
+        # 40 nL micro-steps lose the cell (scenarios/results/pump_fidelity.md)
         "pump_main": {"type": "components.fluidics.pumps:SyringePump",
-                      "parameters": {"syringe_volume": "10 mL", "stroke": "50 mm", "mode": "follow",
-                                     "fidelity": "mean"}},
+                      "parameters": {"syringe_volume": "250 uL", "stroke": "60 mm", "mode": "follow",
+                                     "fidelity": "pulse"}},
         "pump_cell": {"type": "components.fluidics.pumps:SyringePump",
-                      "parameters": {"syringe_volume": "10 mL", "stroke": "50 mm", "mode": "follow",
-                                     "fidelity": "mean", "seed": 1}},
+                      "parameters": {"syringe_volume": "250 uL", "stroke": "60 mm", "mode": "follow",
+                                     "fidelity": "pulse", "seed": 1}},
         "chip": {"type": "components.fluidics.chip:ChipNetwork", "parameters": dict(CHIP)},
         "valve_left": {"type": "components.valve.valves:MembraneValve", "parameters": dict(SIZED_VALVE)},
         "valve_right": {"type": "components.valve.valves:MembraneValve", "parameters": dict(SIZED_VALVE)},

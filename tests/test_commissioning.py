@@ -36,8 +36,9 @@ def _running_model_gain(width: str, bias: float, q_main: str, p_chamber=(0.0, 0.
             "parameters": {"width": width},
             "components": {
                 "controller": None,
-                "pump_main": {"parameters": {"mode": "profile", "profile": [{"t": "0 s", "q": q_main}]}},
-                "pump_cell": {"parameters": {"mode": "profile", "profile": "0 m^3/s"}},
+                # mean flow: the steady x_s, not the stepper's ripple (the device's pulse pumps)
+                "pump_main": {"parameters": {"mode": "profile", "profile": [{"t": "0 s", "q": q_main}], "fidelity": "mean"}},
+                "pump_cell": {"parameters": {"mode": "profile", "profile": "0 m^3/s", "fidelity": "mean"}},
                 # the valves start in balance at the first commands (issue 15: a valve that
                 # pushes fluid settles statically in A_p^2 R_chamber / k ~ 40 s)
                 "valve_left": {"parameters": {"initial_command": f"{cl[0]!r} V", "initial_p_gauge": f"{p_chamber[0]!r} Pa"}},

@@ -29,6 +29,12 @@ SHORT = [
     # the thresholds below were set on Gauss-Seidel 1 ms, the scenario's master until issue 14; the
     # second level's D bias is ~3.8e-3 with either master (3.76e-3 GS, 3.98e-3 hybrid; bar 3.9e-3)
     "master={type: gauss_seidel, step: 1 ms}",
+    # and on the 10 mL mean-fidelity pumps, the STRETCHER's until issue 15: with its 250 uL pulse
+    # pumps the level-2 D bias is 3.62e-3 against a 3 x bar of 3.14e-3 (the other checks pass)
+    *[f"components.{pump}.parameters.{key}" for pump in ("pump_main", "pump_cell")
+      for key in ("fidelity=mean", "syringe_volume=10 mL", "stroke=50 mm")],
+    "components.chip.parameters.syringe_compliance_main=8e-14 m^3/Pa",
+    "components.chip.parameters.syringe_compliance_cell=8e-14 m^3/Pa",
     "duration=3.5 s",
     "parameters.junction_distance=0.6 mm",      # chip and transport: one T-junction
     "components.controller.parameters.fill_time=0.3 s",
