@@ -157,3 +157,23 @@ def test_invalid_parameters():
         CellTransport(width=W, x0=W)
     with pytest.raises(ParameterError):
         CellTransport(width=W, junction_distance=2 * W)
+
+
+def test_the_arm_to_centre_handover_is_continuous_with_the_stagnation_point_below_the_centre():
+    """With ys = -12.7 um the forced switch point ys + W/4 lies below the arm's tau table
+    (from 0.2 W): the cell used to jump 20.2 -> 12.3 um in one 3 ms step (seen in a 15 fps
+    run).  No step may move it further than (arm speed + saddle speed) x dt."""
+    e, ys, dt, W = 8.2, -12.7e-6, 3e-3, 100e-6
+    tr = CellTransport("transport", width=W, junction_distance=1.5e-3, settling_velocity=0.0)
+    tr.place(0.0, 40e-6, phase=TRANSIT, t=0.0)
+    q = 0.1 * e * W ** 3                   # a slow arm: the switch is forced at ys + W/4
+    tr.set_inputs(dict(strain_rate=e, x_stagnation=0.0, y_stagnation=ys, q_arm_top=q, release=0.0))
+    V = tr.arm_speed(q, 0.0, 0.0)
+    t, y = 0.0, tr.get_output("y")
+    for _ in range(1000):
+        tr.do_step(t, dt)
+        t += dt
+        y_new = tr.get_output("y")
+        assert abs(y_new - y) <= 1.01 * dt * (V + e * abs(y - ys)), (y, y_new)
+        y = y_new
+    assert abs(y - ys) < 1e-6                # and it still reaches the stagnation point

@@ -277,7 +277,9 @@ class CellTransport(Component):
         e, xs, ys, q, _ = self._inputs_mid(s, h)
         zmid = self.pz - 0.5 * self.v_settle * h
         V = self.arm_speed(q, self.px, zmid)
-        y_sw = self._switch_point(V, e * self.strain_factor(zmid), ys)
+        # not below the tau table (0.2 W): there tau is clamped and the rest of the path
+        # would take no time (a stagnation point at ys < -0.05 W put the cell 8 um on in one step)
+        y_sw = max(self._switch_point(V, e * self.strain_factor(zmid), ys), float(self._grid[0]))
         if self.py <= y_sw:
             self.phase = SADDLE
             return 0.0
