@@ -81,6 +81,7 @@ from components.control.design_plant import (PlantDesign, actuator_equilibrium, 
 from components.control.strain_rate_estimate import StrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
+from components.control.tuning import schedule_row_at
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
 # G = 20 um/V, tau_valve 2 ms, tau_hydraulic 5 ms, robust over plant gain x0.75..x1.33).
@@ -272,11 +273,7 @@ class TrackerController(DiscreteComponent):
     # ---- the tracker's x-axis model ----------------------------------------------
     def _scheduled(self, e):
         """(u_ref, q_bias, q_position) of the lqg schedule at e, linear in log(e), clamped."""
-        rows = sorted(self._lqg_schedule, key=lambda r: float(r["strain_rate"]))
-        x = math.log(max(e, 1e-9))
-        le = [math.log(float(r["strain_rate"])) for r in rows]
-        return tuple(math.exp(float(np.interp(x, le, [math.log(float(r[k])) for r in rows])))
-                     for k in ("u_ref", "q_bias", "q_position"))
+        return schedule_row_at(self._lqg_schedule, e)
 
     def _x_model(self, e):
         A, B = estimator_model(e, self._gain(e), self.lags)

@@ -443,25 +443,74 @@ def _at(design: PlantDesign, gain_at):
     return lambda e: design.with_(strain_rate=float(e), plant_gain=G(float(e)))
 
 
+def schedule_row_at(rows, e: float) -> tuple[float, float, float]:
+    """(u_ref, q_bias, q_position) of an ``lqg_schedule`` at e: each linear in log e between
+    its rows, clamped at the ends (what the controller applies at e)."""
+    rows = sorted(rows, key=lambda r: float(r["strain_rate"]))
+    le = [math.log(float(r["strain_rate"])) for r in rows]
+    x = math.log(max(e, 1e-9))
+    return tuple(math.exp(float(np.interp(x, le, [math.log(float(r[k])) for r in rows])))
+                 for k in ("u_ref", "q_bias", "q_position"))
+
+
+def interpolated_radius(design: PlantDesign, rows, gain_factor: float) -> float:
+    """Spectral radius of the LQG loop the controller runs at ``design.strain_rate`` (its
+    schedule interpolated there, :func:`schedule_row_at`) for the true gain factor."""
+    u_ref, q_bias, q_position = schedule_row_at(rows, design.strain_rate)
+    d = _um(design)
+    K = lqg_gain(d, x_weight=1.0, u_weight=1.0 / u_ref ** 2)
+    dk = d.with_(q_bias=q_bias * 1e12, q_position=q_position * 1e12)
+    return noise_response(d, "lqg", None, gain_factor, lqr_K=K, kalman_design=dk)["radius"]
+
+
+def _schedule_row(e: float, r: dict) -> dict:
+    return dict(strain_rate=round(float(e), 4), **{k: (float(f"{v:.5g}") if isinstance(v, float) else v)
+                                                   for k, v in r.items()})
+
+
 def lqg_schedule(design: PlantDesign, delta_max: float, e_top: float, gain_factors=GAIN_FACTORS,
-                 n: int = 8, log=print, gain_at=None) -> list:
+                 n: int = 8, log=print, gain_at=None, rho: float = 0.98, refine: int = 2) -> list:
     """:func:`tune_lqg` on a log grid of e up to e_top (continuation: each e starts from the
-    previous design; the plant gain of ``gain_at`` there): the controller's ``lqg_schedule``."""
-    rows = []
-    theta = None
+    previous design; the plant gain of ``gain_at`` there): the controller's ``lqg_schedule``.
+
+    The controller interpolates the rows in log e (:func:`schedule_row_at`), and a design
+    between two rows of different branches need not be robust: on the two-way plant the
+    rows at 21.4 and 34.8 1/s interpolate at 25.1 1/s to a loop unstable for the gain
+    factor 0.7 (radius 1.0017, a 1.1 Hz mode; lower gain margin 0.704).  So each interval's
+    log-midpoint is checked for every gain factor and, where the interpolated loop's worst
+    radius is not below ``rho`` (the rows' own criterion), a tuned row is inserted there
+    (started from the interval's lower row), ``refine`` levels deep.
+    """
     at = _at(design, gain_at)
-    for e in np.geomspace(max(0.5, e_top / 30), e_top, n):
-        r = tune_lqg(at(e), delta_max, gain_factors, init=theta)
-        theta = r["theta"]
+
+    def row(e, init):
+        r = tune_lqg(at(e), delta_max, gain_factors, init=init)
         log(f"  lqg e = {e:8.2f} 1/s: u_ref {r['u_ref']:.3g} V, q_bias {r['q_bias']:.3g}, q_position "
             f"{r['q_position']:.3g} m^2/s, radius {r['radius']:.4f}, x_rms {r['x_rms'] * 1e6:.3f} um, "
             f"gain margin {r['gain_margin']}")
-        rows.append(dict(strain_rate=round(float(e), 4), **{k: (float(f"{v:.5g}") if isinstance(v, float) else v)
-                                                            for k, v in r.items()}))
+        return _schedule_row(e, r)
+
+    rows, theta = [], None
+    for e in np.geomspace(max(0.5, e_top / 30), e_top, n):
+        rows.append(row(e, theta))
+        theta = rows[-1]["theta"]
+    for _ in range(refine):
+        added = []
+        for lo, hi in zip(rows[:-1], rows[1:]):
+            e_mid = math.sqrt(lo["strain_rate"] * hi["strain_rate"])
+            worst = max(interpolated_radius(at(e_mid), rows, f) for f in gain_factors)
+            if worst >= rho:
+                log(f"  lqg e = {e_mid:8.2f} 1/s: interpolated design's worst radius {worst:.4f}: row added")
+                new = row(e_mid, lo["theta"])
+                if new["radius"] < worst:
+                    added.append(new)
+        if not added:
+            break
+        rows = sorted(rows + added, key=lambda r: r["strain_rate"])
     return rows
 
 
-def tune(design: PlantDesign, e_grid=None, gain_factors=GAIN_FACTORS, log=print, delta_max: float = 0.15,
+def tune(design: PlantDesign, gain_factors=GAIN_FACTORS, e_grid=None, log=print, delta_max: float = 0.15,
          gain_at=None) -> dict:
     """The schedule, the LQR weight and the limits for one design (see module docstring);
     ``gain_at``: e -> G, the commissioned gain schedule (the LQG designs use it)."""
@@ -494,18 +543,26 @@ def run(args) -> int:
     delta_max = parse_quantity(str(params.get("delta_max", "2 V")), "V")
     if args.frame_rate:
         design = design.with_(frame_period=1.0 / args.frame_rate, latency=1.0 / args.frame_rate)
+    try:
+        factors = tuple(float(v) for v in args.gain_factors.split(","))
+    except ValueError:
+        factors = ()
+    if not factors or not all(0.0 < f < 10.0 for f in factors) or 1.0 not in factors:
+        print(f"error: --gain-factors = {args.gain_factors[:40]}: positive numbers below 10, including 1")
+        return 2
     print(f"tune-controller {name}: T = {design.frame_period * 1e3:.2f} ms, d = {design.latency * 1e3:.2f} ms, "
           f"G = {design.plant_gain * 1e6:.3g} um/V, tau_valve {design.tau_valve * 1e3:.3g} ms, "
-          f"tau_hydraulic {design.tau_hydraulic * 1e3:.3g} ms, gain factors {GAIN_FACTORS}")
+          f"tau_hydraulic {design.tau_hydraulic * 1e3:.3g} ms, gain factors {factors}")
     from components.control.design_plant import gain_schedule
-    res = tune(design, delta_max=delta_max, gain_at=gain_schedule(params.get("plant_gain_schedule"), design.plant_gain))
+    res = tune(design, factors, delta_max=delta_max,
+               gain_at=gain_schedule(params.get("plant_gain_schedule"), design.plant_gain))
     print(f"  highest holdable e (robust over the gain factors): PID {res['pid_max_strain_rate']:.1f} 1/s, "
           f"LQR {res['lqr_max_strain_rate']:.1f} 1/s, LQG {res['lqg_max_strain_rate']:.1f} 1/s")
     limits = []
     if not args.no_limits:
         print("  highest holdable strain rate vs frame rate (latency 1 frame, robust over gain factors):")
         print("    fps      PID    LQR    PID without lags (camera only)   P bound ln2*fps")
-        for row in limits_vs_frame_rate(design):
+        for row in limits_vs_frame_rate(design, gain_factors=factors):
             limits.append({k: round(float(v), 3) for k, v in row.items()})
             print(f"    {row['frame_rate']:6.0f} {row['pid']:7.1f} {row['lqr']:7.1f} {row['pid_camera_only']:9.1f}"
                   f"                      {row['p_control_bound']:7.1f}")
@@ -516,7 +573,7 @@ def run(args) -> int:
         design={k: float(getattr(design, k)) for k in ("frame_period", "latency", "plant_gain", "tau_valve", "valve_fn", "valve_zeta",
                                                        "tau_hydraulic", "sigma_meas", "q_position", "q_bias")},
         plant_gain_schedule=params.get("plant_gain_schedule") or [],
-        gain_factors=list(GAIN_FACTORS),
+        gain_factors=list(factors),
         controller=dict(pid_schedule=res["pid_schedule"], lqr_x_ref=res["lqr_x_ref"], lqr_u_ref=res["lqr_u_ref"],
                         lqg_schedule=res["lqg_schedule"]),
         limits=dict(pid_max_strain_rate=round(res["pid_max_strain_rate"], 3),
@@ -533,6 +590,9 @@ def register_cli(subparsers) -> None:
     p.add_argument("--frame-rate", type=float, default=None, help="override the camera frame rate [Hz]")
     p.add_argument("--out", default=None, help="output YAML (default: scenarios/tuned/<name>.yaml)")
     p.add_argument("--no-limits", action="store_true", help="skip the frame-rate table")
+    p.add_argument("--gain-factors", default=",".join(f"{f:g}" for f in GAIN_FACTORS),
+                   help="true / model plant-gain factors every design must be stable for (comma-separated, "
+                   "with 1): the uncertainty plus the device's own model error")
     p.set_defaults(func=run)
 
 

@@ -11,21 +11,29 @@ design:
   q_position: 1.0e-12
   q_bias: 1.0e-11
 plant_gain_schedule:
-- strain_rate: 1.87216
+- q_main: 8.33333e-13
+  strain_rate: 1.87216
   plant_gain: -0.00118679
-- strain_rate: 3.15964
+- q_main: 1.40642e-12
+  strain_rate: 3.15964
   plant_gain: -0.000769474
-- strain_rate: 5.33252
+- q_main: 2.37361e-12
+  strain_rate: 5.33252
   plant_gain: -0.000505517
-- strain_rate: 8.99968
+- q_main: 4.00593e-12
+  strain_rate: 8.99968
   plant_gain: -0.000334529
-- strain_rate: 15.18875
+- q_main: 6.76081e-12
+  strain_rate: 15.18875
   plant_gain: -0.000221507
-- strain_rate: 25.63404
+- q_main: 1.14102e-11
+  strain_rate: 25.63404
   plant_gain: -0.000145854
-- strain_rate: 43.26253
+- q_main: 1.9257e-11
+  strain_rate: 43.26253
   plant_gain: -9.50535e-05
-- strain_rate: 73.01413
+- q_main: 3.25e-11
+  strain_rate: 73.01413
   plant_gain: -6.11357e-05
 gain_factors:
 - 0.7
@@ -170,6 +178,34 @@ controller:
     - -0.7353
     - 1.0794
     - 0.0002
+  - strain_rate: 27.2572
+    u_ref: 0.0016453
+    q_bias: 2.2221e-11
+    q_position: 1.0004e-12
+    radius: 0.98
+    x_rms: 2.0158e-06
+    u_rms: 0.030936
+    gain_margin:
+    - 0.668
+    - 1.356
+    theta:
+    - -0.6417
+    - 1.3468
+    - 0.0002
+  - strain_rate: 30.7777
+    u_ref: 0.1422
+    q_bias: 3.4224e-09
+    q_position: 1.0205e-06
+    radius: 0.98
+    x_rms: 2.3064e-06
+    u_rms: 0.041233
+    gain_margin:
+    - 0.649
+    - 1.348
+    theta:
+    - 1.2519
+    - 3.5343
+    - 6.0088
   - strain_rate: 34.7528
     u_ref: 0.057573
     q_bias: 1.6509e-11

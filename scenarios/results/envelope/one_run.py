@@ -1,6 +1,6 @@
 """One envelope run (the overrides of `cosim envelope`) with its results kept (issue 16).
 
-Usage: python one_run.py FPS E_PER_S GAIN_FACTOR RUN_DIR [--steps N] [key=value ...]
+Usage: python one_run.py FPS E_PER_S GAIN_FACTOR RUN_DIR [--steps N] [--capture-eT X] [key=value ...]
 (run from the repository root; GAIN_FACTOR = true / model plant gain; the other settings are
 `cosim envelope`'s defaults).  Prints the run's summary outputs as JSON.
 """
@@ -17,9 +17,10 @@ ap.add_argument("e", type=float)
 ap.add_argument("factor", type=float)
 ap.add_argument("run_dir")
 ap.add_argument("--steps", type=int, default=3)
+ap.add_argument("--capture-eT", type=float, default=0.3)
 ap.add_argument("set", nargs="*")
 a = ap.parse_args()
-args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=0.3, capture_budget=3.0,
+args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=a.capture_eT, capture_budget=3.0,
                           hold=5.0, camera="render", junction_distance="1.5 mm")
 scenario = "scenarios/hold_and_ramp.yaml"
 ov = Plan(Path(scenario), args).overrides(a.fps, "lqg", a.e, a.factor)
