@@ -33,7 +33,11 @@ valves, with their parameters as resolved):
   held) is the real part of the linearised two-way plant's response at 10 Hz
   (:func:`components.valve.plant_response.linearise`; flat within 1 % from 1 to 100 Hz:
   the slower chamber modes, 0.2-25 s, are the filter's drifting offset b), tabulated
-  against the model's strain rate there; the controller interpolates it in e.
+  against the model's strain rate there; the controller interpolates it in e.  The same slow
+  modes keep the gaps near the previous level's balance for seconds after a flow step, where
+  the running device's G is 7-10 % below this static-balance value (identified in closed
+  loop at 29 1/s, scenarios/results/envelope.md): the LQG design covers that with its
+  gain factors (0.6-1.3), not this schedule.
 * Valve lag (``tau_valve: auto``): the first-order lag with the plant's phase at 300 Hz,
   tau = tan(phase lag) / omega (0.11 ms for the sized coil: the valve's two-way corner).
 

@@ -269,8 +269,9 @@ def plot(result: dict, path: Path) -> None:
         rows = [result["fps"][f"{f:g}"]["laws"][law] for f in xs]
         line, = ax.plot(xs, [r["e_max_per_s"] for r in rows], "os"[i % 2] + "-",
                         label=f"{law}: held {result['hold_s']:g} s in every gain case")
-        ax.plot(xs, [nominal_max(r["points"], result["steps"]) for r in rows], "os"[i % 2], mfc="none", color=line.get_color(),
-                label=f"{law}: highest tested e held at the nominal gain")
+        # larger and drawn on top: where it equals e_max it rings the filled marker
+        ax.plot(xs, [nominal_max(r["points"], result["steps"]) for r in rows], "os"[i % 2], mfc="none", ms=13,
+                mew=1.5, color=line.get_color(), zorder=3, label=f"{law}: highest tested e held at the nominal gain")
     f_line = np.geomspace(10.0, 2000.0, 50)
     ax.plot(f_line, np.log(2.0) * f_line, "k--", lw=1, label="P with hold: e T = ln 2")
     bounds = result.get("bounds") or {}

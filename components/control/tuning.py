@@ -469,9 +469,29 @@ def _schedule_row(e: float, r: dict) -> dict:
 
 
 def lqg_schedule(design: PlantDesign, delta_max: float, e_top: float, gain_factors=GAIN_FACTORS,
-                 n: int = 8, log=print, gain_at=None, rho: float = 0.98, refine: int = 2) -> list:
+                 n: int = 8, log=print, gain_at=None, rho: float = 0.98, refine: int = 4) -> list:
     """:func:`tune_lqg` on a log grid of e up to e_top (continuation: each e starts from the
-    previous design; the plant gain of ``gain_at`` there): the controller's ``lqg_schedule``.
+    previous design; the plant gain of ``gain_at`` there): the controller's ``lqg_schedule``,
+    then :func:`refine_schedule`."""
+    at = _at(design, gain_at)
+    rows, theta = [], None
+    for e in np.geomspace(max(0.5, e_top / 30), e_top, n):
+        rows.append(_tuned_row(at, e, delta_max, gain_factors, theta, log))
+        theta = rows[-1]["theta"]
+    return refine_schedule(design, rows, delta_max, gain_factors, log, gain_at, rho, refine)
+
+
+def _tuned_row(at, e, delta_max, gain_factors, init, log) -> dict:
+    r = tune_lqg(at(e), delta_max, gain_factors, init=init)
+    log(f"  lqg e = {e:8.2f} 1/s: u_ref {r['u_ref']:.3g} V, q_bias {r['q_bias']:.3g}, q_position "
+        f"{r['q_position']:.3g} m^2/s, radius {r['radius']:.4f}, x_rms {r['x_rms'] * 1e6:.3f} um, "
+        f"gain margin {r['gain_margin']}")
+    return _schedule_row(e, r)
+
+
+def refine_schedule(design: PlantDesign, rows: list, delta_max: float, gain_factors=GAIN_FACTORS, log=print,
+                    gain_at=None, rho: float = 0.98, depth: int = 4) -> list:
+    """Rows inserted where the schedule, as the controller interpolates it, is not robust.
 
     The controller interpolates the rows in log e (:func:`schedule_row_at`), and a design
     between two rows of different branches need not be robust: on the two-way plant the
@@ -479,31 +499,25 @@ def lqg_schedule(design: PlantDesign, delta_max: float, e_top: float, gain_facto
     factor 0.7 (radius 1.0017, a 1.1 Hz mode; lower gain margin 0.704).  So each interval's
     log-midpoint is checked for every gain factor and, where the interpolated loop's worst
     radius is not below ``rho`` (the rows' own criterion), a tuned row is inserted there
-    (started from the interval's lower row), ``refine`` levels deep.
+    (started from the interval's lower row); the new intervals are checked again, ``depth``
+    times; a midpoint still failing then is logged.
     """
     at = _at(design, gain_at)
-
-    def row(e, init):
-        r = tune_lqg(at(e), delta_max, gain_factors, init=init)
-        log(f"  lqg e = {e:8.2f} 1/s: u_ref {r['u_ref']:.3g} V, q_bias {r['q_bias']:.3g}, q_position "
-            f"{r['q_position']:.3g} m^2/s, radius {r['radius']:.4f}, x_rms {r['x_rms'] * 1e6:.3f} um, "
-            f"gain margin {r['gain_margin']}")
-        return _schedule_row(e, r)
-
-    rows, theta = [], None
-    for e in np.geomspace(max(0.5, e_top / 30), e_top, n):
-        rows.append(row(e, theta))
-        theta = rows[-1]["theta"]
-    for _ in range(refine):
+    rows = sorted(rows, key=lambda r: r["strain_rate"])
+    for level in range(depth + 1):
         added = []
         for lo, hi in zip(rows[:-1], rows[1:]):
             e_mid = math.sqrt(lo["strain_rate"] * hi["strain_rate"])
             worst = max(interpolated_radius(at(e_mid), rows, f) for f in gain_factors)
-            if worst >= rho:
-                log(f"  lqg e = {e_mid:8.2f} 1/s: interpolated design's worst radius {worst:.4f}: row added")
-                new = row(e_mid, lo["theta"])
-                if new["radius"] < worst:
-                    added.append(new)
+            if worst < rho:
+                continue
+            if level == depth:
+                log(f"  lqg e = {e_mid:8.2f} 1/s: interpolated design's worst radius {worst:.4f}, left")
+                continue
+            log(f"  lqg e = {e_mid:8.2f} 1/s: interpolated design's worst radius {worst:.4f}: row added")
+            new = _tuned_row(at, e_mid, delta_max, gain_factors, lo["theta"], log)
+            if new["radius"] < worst:
+                added.append(new)
         if not added:
             break
         rows = sorted(rows + added, key=lambda r: r["strain_rate"])

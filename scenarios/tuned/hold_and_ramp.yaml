@@ -36,192 +36,192 @@ plant_gain_schedule:
   strain_rate: 73.01413
   plant_gain: -6.11357e-05
 gain_factors:
-- 0.7
+- 0.6
 - 1.0
 - 1.3
 controller:
   pid_schedule:
-  - strain_rate: 0.7475
-    kp: 6.66794
-    ki: 5.345528
-    kd: 0.00335
-    spectral_radius: 0.98696
+  - strain_rate: 0.652
+    kp: 7.33377
+    ki: 5.587786
+    kd: 0.0
+    spectral_radius: 0.98961
     method: casadi
-  - strain_rate: 1.4759
-    kp: 33.56851
-    ki: 19.795627
-    kd: 0.18691
-    spectral_radius: 0.98488
-    method: nelder-mead
-  - strain_rate: 2.914
-    kp: 4.74033
-    ki: 2.312434
-    kd: 0.04325
-    spectral_radius: 0.96757
+  - strain_rate: 1.2872
+    kp: 6.32451
+    ki: 4.216356
+    kd: 0.0062
+    spectral_radius: 0.98159
     method: casadi
-  - strain_rate: 5.7532
-    kp: 3.43373
-    ki: 0.809349
-    kd: 0.09411
-    spectral_radius: 0.96773
+  - strain_rate: 2.5414
+    kp: 5.41748
+    ki: 2.946497
+    kd: 0.02928
+    spectral_radius: 0.96963
     method: casadi
-  - strain_rate: 11.3589
-    kp: 3.07964
-    ki: 0.886456
-    kd: 0.34715
-    spectral_radius: 0.90625
-    method: nelder-mead
-  - strain_rate: 22.4264
-    kp: 1.56159
-    ki: 0.042153
-    kd: 0.19943
-    spectral_radius: 0.97919
+  - strain_rate: 5.0176
+    kp: 3.88671
+    ki: 1.030606
+    kd: 0.07443
+    spectral_radius: 0.96967
+    method: casadi
+  - strain_rate: 9.9064
+    kp: 2.73565
+    ki: 0.297198
+    kd: 0.1493
+    spectral_radius: 0.97336
+    method: casadi
+  - strain_rate: 19.5588
+    kp: 1.84365
+    ki: 0.059319
+    kd: 0.19066
+    spectral_radius: 0.98134
     method: nelder-mead
   lqr_x_ref: 1.0e-06
   lqr_u_ref: 10.0
   lqg_schedule:
-  - strain_rate: 1.1584
-    u_ref: 0.00036274
-    q_bias: 1.782e-09
-    q_position: 1.0e-12
-    radius: 0.97996
-    x_rms: 2.8676e-07
-    u_rms: 0.0048783
+  - strain_rate: 0.8938
+    u_ref: 0.0018384
+    q_bias: 9.7836e-08
+    q_position: 1.0732e-10
+    radius: 0.96652
+    x_rms: 2.8547e-07
+    u_rms: 0.0089788
     gain_margin:
-    - 0.07
-    - 3.397
+    - 0.052
+    - 3.318
     theta:
-    - -0.366
-    - 3.2509
-    - 0.0
-  - strain_rate: 1.8832
-    u_ref: 0.00033656
-    q_bias: 6.2986e-10
-    q_position: 1.0005e-12
-    radius: 0.96884
-    x_rms: 2.9871e-07
-    u_rms: 0.0032292
+    - 0.3388
+    - 4.9905
+    - 2.0307
+  - strain_rate: 1.4529
+    u_ref: 0.0018389
+    q_bias: 4.304e-08
+    q_position: 1.4628e-10
+    radius: 0.94814
+    x_rms: 2.9624e-07
+    u_rms: 0.0058672
     gain_margin:
-    - 0.111
-    - 3.242
+    - 0.084
+    - 3.223
     theta:
-    - -0.4007
-    - 2.7992
-    - 0.0002
-  - strain_rate: 3.0613
-    u_ref: 0.00044089
-    q_bias: 2.2088e-10
-    q_position: 1.0005e-12
-    radius: 0.95288
-    x_rms: 3.1858e-07
-    u_rms: 0.0033216
+    - 0.3389
+    - 4.6339
+    - 2.1652
+  - strain_rate: 2.3619
+    u_ref: 6.3408e-05
+    q_bias: 9.8332e-05
+    q_position: 7.5826e-07
+    radius: 0.96413
+    x_rms: 3.033e-07
+    u_rms: 0.0047257
     gain_margin:
-    - 0.175
-    - 3.022
+    - 0.129
+    - 3.093
     theta:
-    - -0.4581
-    - 2.3442
-    - 0.0002
-  - strain_rate: 4.9765
-    u_ref: 0.00056153
-    q_bias: 7.8885e-11
-    q_position: 1.0005e-12
-    radius: 0.93156
-    x_rms: 3.526e-07
-    u_rms: 0.0036182
+    - -1.207
+    - 7.9927
+    - 5.8798
+  - strain_rate: 3.8395
+    u_ref: 8.6132e-05
+    q_bias: 6.1297e-05
+    q_position: 1.3587e-06
+    radius: 0.94561
+    x_rms: 3.2772e-07
+    u_rms: 0.0049155
     gain_margin:
-    - 0.267
-    - 2.704
+    - 0.198
+    - 2.867
     theta:
-    - -0.5228
-    - 1.897
-    - 0.0002
-  - strain_rate: 8.0898
-    u_ref: 0.00069025
-    q_bias: 3.0695e-11
-    q_position: 1.0005e-12
-    radius: 0.91145
-    x_rms: 4.1444e-07
-    u_rms: 0.0043519
+    - -1.2466
+    - 7.7874
+    - 6.1331
+  - strain_rate: 6.2415
+    u_ref: 0.00011628
+    q_bias: 3.8823e-05
+    q_position: 2.4496e-06
+    radius: 0.92733
+    x_rms: 3.7213e-07
+    u_rms: 0.0054905
     gain_margin:
-    - 0.383
-    - 2.322
+    - 0.291
+    - 2.535
     theta:
-    - -0.6
-    - 1.4871
-    - 0.0002
-  - strain_rate: 13.1509
-    u_ref: 0.0008281
-    q_bias: 1.4953e-11
-    q_position: 1.0005e-12
-    radius: 0.93366
-    x_rms: 5.4318e-07
-    u_rms: 0.0061633
+    - -1.2847
+    - 7.5891
+    - 6.3891
+  - strain_rate: 10.1463
+    u_ref: 0.00015789
+    q_bias: 2.762e-05
+    q_position: 4.4175e-06
+    radius: 0.94241
+    x_rms: 4.6302e-07
+    u_rms: 0.0069942
     gain_margin:
-    - 0.51
-    - 1.903
+    - 0.401
+    - 2.127
     theta:
-    - -0.6872
-    - 1.1747
-    - 0.0002
-  - strain_rate: 21.3782
-    u_ref: 0.0010909
-    q_bias: 1.2005e-11
-    q_position: 1.0005e-12
-    radius: 0.96543
-    x_rms: 9.2599e-07
-    u_rms: 0.012449
+    - -1.3182
+    - 7.4412
+    - 6.6452
+  - strain_rate: 16.494
+    u_ref: 0.00021925
+    q_bias: 2.4582e-05
+    q_position: 6.3316e-06
+    radius: 0.96507
+    x_rms: 7.0885e-07
+    u_rms: 0.011661
     gain_margin:
-    - 0.63
-    - 1.533
+    - 0.513
+    - 1.683
     theta:
-    - -0.7353
-    - 1.0794
-    - 0.0002
-  - strain_rate: 27.2572
-    u_ref: 0.0016453
-    q_bias: 2.2221e-11
-    q_position: 1.0004e-12
+    - -1.3423
+    - 7.3906
+    - 6.8015
+  - strain_rate: 21.0298
+    u_ref: 0.00024226
+    q_bias: 3.2302e-05
+    q_position: 6.5719e-06
     radius: 0.98
-    x_rms: 2.0158e-06
-    u_rms: 0.030936
+    x_rms: 1.1025e-06
+    u_rms: 0.019606
     gain_margin:
-    - 0.668
-    - 1.356
+    - 0.56
+    - 1.48
     theta:
-    - -0.6417
-    - 1.3468
-    - 0.0002
-  - strain_rate: 30.7777
-    u_ref: 0.1422
-    q_bias: 3.4224e-09
-    q_position: 1.0205e-06
+    - -1.3831
+    - 7.5092
+    - 6.8177
+  - strain_rate: 23.7459
+    u_ref: 0.042618
+    q_bias: 1.0e-11
+    q_position: 2.1358e-09
     radius: 0.98
-    x_rms: 2.3064e-06
-    u_rms: 0.041233
+    x_rms: 1.1283e-06
+    u_rms: 0.02462
     gain_margin:
-    - 0.649
-    - 1.348
+    - 0.567
+    - 1.471
     theta:
-    - 1.2519
-    - 3.5343
-    - 6.0088
-  - strain_rate: 34.7528
-    u_ref: 0.057573
-    q_bias: 1.6509e-11
+    - 0.82
+    - 1.0
+    - 3.3296
+  - strain_rate: 26.8129
+    u_ref: 0.085655
+    q_bias: 1.0e-11
     q_position: 0.0001
-    radius: 0.99985
-    x_rms: 3.3022e-06
-    u_rms: 0.057406
+    radius: 0.9999
+    x_rms: 3.1012e-06
+    u_rms: 0.056953
     gain_margin:
-    - 0.696
-    - 1.324
+    - 0.598
+    - 1.412
     theta:
-    - 0.816
-    - 1.2177
+    - 1.0807
+    - 1.0
     - 8.0
 limits:
-  pid_max_strain_rate: 24.918
-  lqg_max_strain_rate: 34.753
-  lqr_max_strain_rate: 27.298
+  pid_max_strain_rate: 21.732
+  lqg_max_strain_rate: 26.813
+  lqr_max_strain_rate: 24.542
   vs_frame_rate: []
