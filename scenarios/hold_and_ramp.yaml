@@ -9,11 +9,10 @@ description: >
   with the flow) and the valve lag are commissioned at setup from the chip and valve models
   (components.control.commissioning).  Control (issue 16): the LQG law with the
   state predictor (scenarios/tuned/hold_and_ramp.yaml: weights and filter noise robust to
-  +-30 % of G), the strain rate estimated from the commanded flows through the chip model
-  (never read from the chip), capture at e T = 0.3, then constant-level holds to 46 1/s, past
-  the 60 fps envelope with +-30 % gain error (25.1 1/s) and below the nominal-gain one (50 1/s
-  held 5 s in `cosim envelope`; a 50 1/s level after these five was held under Gauss-Seidel 1 ms
-  but lost 0.85 s into it under the hybrid master: the edge, scenarios/results/envelope.md).
+  true/model G 0.6-1.3: +-30 % and the two-way valve's ~10 % lower G during a hold), the strain rate estimated from the commanded flows through the chip model
+  (never read from the chip), capture at e T = 0.3, then constant-level holds up to the 60 fps
+  envelope: 29.5 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's (`cosim envelope`,
+  scenarios/results/envelope.md; 33.1 1/s lost in the 0.7 case, held at the nominal gain).
 assembly: components.device:STRETCHER
 duration: 13 s
 seed: 0
@@ -34,12 +33,12 @@ components:
       capture_eT: 0.3                # capture at e T = 0.3, then ramp
       q_cell_inject: 0.3 uL/min      # the thesis's 0.6 on top of the capture flow loses the cell
                                      # before capture (COVARIANCE at 3.43 s, e = 19.8 1/s)
-      levels:                        # constant-level holds; measured e (cosim run, 2026-12-20):
-        - {q: 0.5 uL/min, hold: 1.5 s}     # 18.5 1/s
-        - {q: 0.75 uL/min, hold: 1.5 s}    # 25.0 1/s
-        - {q: 1.0 uL/min, hold: 1.5 s}     # 33.6 1/s
-        - {q: 1.15 uL/min, hold: 1.5 s}    # 40.2 1/s
-        - {q: 1.3 uL/min, hold: 1.5 s}     # 46.2 1/s
+      levels:                        # constant-level holds up to the 60 fps envelope (29.5 1/s)
+        - {q: 0.5 uL/min, hold: 1.5 s}
+        - {q: 0.57 uL/min, hold: 1.5 s}
+        - {q: 0.64 uL/min, hold: 1.5 s}
+        - {q: 0.71 uL/min, hold: 1.5 s}
+        - {q: 0.79 uL/min, hold: 1.5 s}
 outputs: [transport.x, transport.y, controller.x_est, controller.y_est, controller.xs_est,
           controller.phase, controller.lost, controller.loss_reason, controller.loss_time,
           controller.loss_strain_rate, controller.capture_time, controller.level,
