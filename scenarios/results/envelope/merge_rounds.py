@@ -1,0 +1,39 @@
+"""Merge `cosim envelope` rounds of one frame rate into one envelope.json (+ .png), per law.
+
+Each round is a bracketed trisection (``--bracket LO,HI``) writing its own envelope.json;
+this joins their tested points and takes e_max = the highest point held in every gain case
+with no lost point below it, the bracket up to the lowest lost point above it, and the
+RMS at half the envelope from the round that ran it.  Usage (repository root):
+python scenarios/results/envelope/merge_rounds.py OUT_DIR ROUND.json [ROUND.json ...]
+"""
+import json
+import sys
+from pathlib import Path
+
+from components.control.envelope import nominal_max, plot
+
+out, rounds = Path(sys.argv[1]), [json.loads(Path(p).read_text()) for p in sys.argv[2:]]
+merged = dict(rounds[0], fps={}, rounds=sys.argv[2:])
+for fps in rounds[0]["fps"]:
+    laws = {}
+    for law in sorted({law for r in rounds for law in r["fps"].get(fps, {}).get("laws", {})}):
+        entries = [r["fps"][fps]["laws"][law] for r in rounds if law in r["fps"].get(fps, {}).get("laws", {})]
+        points = sorted((p for e in entries for p in e["points"]), key=lambda p: p["e_per_s"])
+        lost = [p["e_per_s"] for p in points if not p["held"]]
+        held = [p for p in points if p["held"] and (not lost or p["e_per_s"] < min(lost))]
+        best = held[-1] if held else None
+        above = [e for e in lost if best is None or e > best["e_per_s"]]
+        half = next((e["rms_half_um"] for e in entries if e.get("rms_half_um") is not None), None)
+        laws[law] = dict(e_max_per_s=best["e_per_s"] if best else 0.0,
+                         bracket_per_s=[best["e_per_s"] if best else 0.0, min(above) if above else None],
+                         e_max_nominal_gain_per_s=nominal_max(points, merged["steps"]),
+                         measured_e_per_s=best["cases"][0]["highest_strain_rate_held_per_s"] if best else None,
+                         rms_um=best["cases"][0]["position_error_rms_um"] if best else None,
+                         rms_half_um=half, points=points)
+    top = max(laws, key=lambda k: laws[k]["e_max_per_s"])
+    merged["fps"][fps] = dict(laws=laws, law=top, e_max_per_s=laws[top]["e_max_per_s"],
+                              rms_um=laws[top]["rms_um"], rms_half_um=laws[top]["rms_half_um"])
+out.mkdir(parents=True, exist_ok=True)
+(out / "envelope.json").write_text(json.dumps(merged, indent=1) + "\n")
+plot(merged, out / "envelope.png")
+print(json.dumps({k: {kk: vv for kk, vv in v["laws"][v["law"]].items() if kk != "points"} for k, v in merged["fps"].items()}))
