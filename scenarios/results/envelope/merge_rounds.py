@@ -1,4 +1,4 @@
-"""Merge `cosim envelope` rounds of one frame rate into one envelope.json (+ .png), per law.
+"""Merge `cosim envelope` rounds into one envelope.json (+ .png), per frame rate and law.
 
 Each round is a bracketed trisection (``--bracket LO,HI``) writing its own envelope.json;
 this joins their tested points and takes e_max = the highest point held in every gain case
@@ -14,7 +14,7 @@ from components.control.envelope import nominal_max, plot
 
 out, rounds = Path(sys.argv[1]), [json.loads(Path(p).read_text()) for p in sys.argv[2:]]
 merged = dict(rounds[0], fps={}, rounds=sys.argv[2:])
-for fps in rounds[0]["fps"]:
+for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
     laws = {}
     for law in sorted({law for r in rounds for law in r["fps"].get(fps, {}).get("laws", {})}):
         entries = [r["fps"][fps]["laws"][law] for r in rounds if law in r["fps"].get(fps, {}).get("laws", {})]
