@@ -44,14 +44,17 @@ def test_a_frame_is_delivered_one_latency_after_its_exposure_with_t_meas_at_mid_
 
 
 def test_a_moving_cell_is_measured_at_the_exposure_midpoint():
+    """Within 0.08 um (0.13 px): the centre error here is 44 nm with the 1 px denoising, 60 nm
+    with the 2 px anti-alias filter, and points radially from the ROI centre at both: the
+    illumination's vignetting tilts the cell's plateau, which shifts the half-level contour."""
     v = (150e-6, -80e-6)          # m/s, a slow drift off the stagnation point
     cam = Camera("cam", camera="bench_60fps", contrast="brightfield", seed=2)
     rec = run(cam, 0.12, state={"x": -4e-6, "y": 3e-6}, velocity=v)
     found = [o for _, o in rec if o["found"]]
     assert found
     for o in found[-3:]:
-        assert abs(o["x_meas"] - (-4e-6 + v[0] * o["t_meas"])) < 0.05e-6
-        assert abs(o["y_meas"] - (3e-6 + v[1] * o["t_meas"])) < 0.05e-6
+        assert abs(o["x_meas"] - (-4e-6 + v[0] * o["t_meas"])) < 0.08e-6
+        assert abs(o["y_meas"] - (3e-6 + v[1] * o["t_meas"])) < 0.08e-6
 
 
 def test_no_cell_in_view_is_not_found_and_outputs_hold():
@@ -124,21 +127,23 @@ def _held_D(fidelity, y, n, seed, D=0.022):
     return np.array(out)
 
 
-def test_a_held_cell_shifted_on_the_pixel_grid_changes_its_D_in_both_modes():
+def test_a_held_cell_shifted_on_the_pixel_grid_keeps_its_D_in_both_modes():
     """The flow-correlated error of a held cell (scenarios/results/classify.md section 4): a rigid
     cell (D = 0.022, constant) measured at y = 0 and at y = 1 um (a held cell shifts by 1-3 um
-    with a flow step) reads a different D, by the pixel-lattice error of its contour, ~1e-3
-    in noise-free frames of this set-up.  Render mode: the mean difference over 80 noisy frames
-    per position exceeds 4 of its standard errors (plus the two positions' background fixed
-    pattern, sigma_D / sqrt(256) each).  Ideal mode must contain it: its difference agrees with
-    the render mode's within 3 combined standard errors plus that fixed pattern."""
+    with a flow step).  With the old 1 px denoising the render mode read +1.11e-3 +- 1.2e-4
+    between them (the contour's pixel-lattice error); with the 2 px anti-alias filter
+    (image_analysis step 3) the difference of the means over 80 noisy frames per position is
+    within 3 standard errors plus the two positions' background fixed pattern (sigma_D /
+    sqrt(256) each) plus the remaining noise-free lattice error (< 1.5e-4,
+    tests/test_image_analysis.py), in both modes, and the modes agree."""
     n = 80
     r0, r1 = _held_D("render", 0.0, n, seed=5), _held_D("render", 1e-6, n, seed=6)
     i0, i1 = _held_D("ideal", 0.0, n, seed=7), _held_D("ideal", 1e-6, n, seed=8)
     se = lambda u, v: math.hypot(u.std(ddof=1), v.std(ddof=1)) / math.sqrt(n)
     fixed = math.sqrt(2) * r0.std() / 16
     dr, di = r1.mean() - r0.mean(), i1.mean() - i0.mean()
-    assert abs(dr) > 4 * se(r0, r1) + fixed, (dr, se(r0, r1))
+    assert abs(dr) < 3 * se(r0, r1) + fixed + 1.5e-4, (dr, se(r0, r1))
+    assert abs(di) < 3 * se(i0, i1) + fixed + 1.5e-4, (di, se(i0, i1))
     assert abs(di - dr) < 3 * math.hypot(se(r0, r1), se(i0, i1)) + 2 * fixed, (di, dr)
 
 

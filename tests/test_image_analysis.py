@@ -58,10 +58,11 @@ def test_halir_flusser_on_an_arc_and_with_noise_is_an_ellipse_near_the_truth():
     assert abs(a - 8) < 0.05 and abs(b - 5) < 0.05 and abs(xc - 50) < 0.05
 
 
-@pytest.mark.parametrize("method,sigma_r,k", [("contour", 0.086, 1.5), ("pixel", 1 / math.sqrt(12), 2.5)])
-def test_a_rendered_circle_has_D_zero_within_the_pixel_limited_error(method, sigma_r, k):
+@pytest.mark.parametrize("method,sigma_r,k,sd", [("contour", 0.086, 1.5, 2.0), ("pixel", 1 / math.sqrt(12), 2.5, 1.0)])
+def test_a_rendered_circle_has_D_zero_within_the_pixel_limited_error(method, sigma_r, k, sd):
     """|D| < k sigma_D; k = 2.5 for the pixel method because the quantisation errors of a
-    digital circle are correlated along the boundary (fewer independent samples than N)."""
+    digital circle are correlated along the boundary (fewer independent samples than N);
+    the pixel method (the thesis's route) with the thesis-like 1 px denoising."""
     r = bright_renderer()
     bg = r.background_frame(None)
     R_px = R_CELL / r.p
@@ -69,7 +70,7 @@ def test_a_rendered_circle_has_D_zero_within_the_pixel_limited_error(method, sig
     rng = np.random.default_rng(7)
     for _ in range(6):
         cell = CellState(*(rng.uniform(-1, 1, 2) * r.p), a=R_CELL, b=R_CELL)
-        m = analyse(r.render(cell, None), bg, method=method)
+        m = analyse(r.render(cell, None), bg, method=method, sigma_denoise=sd)
         assert m.found
         assert abs(m.D) < bound, (method, m.D, bound)
 
@@ -325,3 +326,50 @@ def test_the_signed_D_of_a_cell_across_the_flow_is_negative_and_follows_cos_2phi
         X, Y = math.sqrt(a * a * c2 + b * b * s2), math.sqrt(a * a * s2 + b * b * c2)
         assert abs(m.D_x - (X - Y) / (X + Y)) < bound and abs(m.D - D) < bound
     assert abs((X - Y) / (X + Y) - D * math.cos(2 * phi)) < D ** 3
+
+
+def _lattice_spread(sigma_denoise, method="contour", n=24, D=0.022, seed=4):
+    """Spread and mean of the signed D error of noise-free brightfield frames (bench 60 fps, 40x)
+    of a rigid cell along x at n random sub-pixel positions (expected frame in DN, not rounded,
+    as components.camera.noise_model.LatticeError)."""
+    from components.camera.camera import make_renderer
+    from components.camera.noise_model import axes_for
+    r = make_renderer("zeiss_40x_0.6", "bench_60fps", "brightfield", roi=(64, 64))
+    sn = r.sensor
+    dn = lambda E: np.clip(np.clip(E, 0, sn.full_well) / sn.gain + sn.offset, 0, 2 ** sn.bits - 1)
+    bg = dn(r.expected(None))
+    a, b = axes_for(D, R_CELL)
+    rng = np.random.default_rng(seed)
+    e = []
+    for x, y in rng.uniform(-1, 1, (n, 2)) * r.p:
+        m = analyse(dn(r.expected(CellState(x, y, 0.0, a, b))), bg, polarity=r.polarity,
+                    psf_sigma_px=r.objective.psf_sigma / r.p, sigma_denoise=sigma_denoise, method=method)
+        assert m.found
+        e.append(m.D_x - D)
+    return float(np.std(e)), float(np.mean(e))
+
+
+def test_the_anti_alias_filter_removes_the_pixel_lattice_error():
+    """image_analysis step 3: with the 2 px filter the noise-free D of a cell at random sub-pixel
+    positions spreads by < 1.5e-4, a sixth of the per-frame sigma (8.5e-4, the bias table,
+    scenarios/results/classify.md section 1); with the old 1 px filter by > 3e-4
+    (4.1e-4 measured over 200 positions), the error that made a held cell's D jump with
+    every flow step (section 4)."""
+    new, _ = _lattice_spread(2.0)
+    old, _ = _lattice_spread(1.0)
+    assert new < 1.5e-4 and old > 3e-4 and old > 3 * new, (new, old)
+
+
+def test_the_intensity_moments_recover_the_ellipse_at_any_sub_pixel_position():
+    """method="moments": a band-limited image's moments do not depend on its sub-pixel
+    position; less the PSF and pixel-box variance they are the uniform ellipse's a^2/4, b^2/4:
+    spread < 1e-4 and |mean error| < 2e-4 of the noise-free D over random positions, and a
+    large D (0.2, angle 0.5) recovered to 1e-3 with its angle to 2 mrad."""
+    spread, mean = _lattice_spread(2.0, "moments")
+    assert spread < 1e-4 and abs(mean) < 2e-4, (spread, mean)
+    r = bright_renderer()
+    bg = r.background_frame(None)
+    a, b, phi = 6e-6, 4e-6, 0.5
+    m = analyse(r.render(CellState(0.13e-6, -0.21e-6, a=a, b=b, angle=phi), None), bg,
+                psf_sigma_px=r.objective.psf_sigma / r.p, method="moments")
+    assert m.found and abs(m.D - 0.2) < 1e-3 and abs(-m.angle - phi) < 2e-3, (m.D, m.angle)

@@ -107,6 +107,8 @@ class Camera(DiscreteComponent):
         parameter("focus_tracking", "", 0.0, "1 = autofocus: the focal plane follows the cell's z "
                   "every frame", min=0.0, max=1.0),
         parameter("edge_level", "", 0.5, "contour level between background and plateau", min=0.01, max=0.99),
+        parameter("shape_method", "", "contour", "contour | moments (image_analysis)", type="string"),
+        parameter("sigma_denoise", "px", 2.0, "Gaussian denoising (anti-alias) before the contour", min=0.0, max=6.0),
         parameter("phi_cell", "1/(s*m^2)", 0.0, "fluorescent cell photon rate (0 = default)", min=0.0, max=1e24),
         parameter("seed", "", 0.0, "noise seed", min=0, max=4294967295),
         parameter("keep_last", "", 0.0, "keep the last N frames (render mode)", min=0.0, max=1e6),
@@ -137,6 +139,8 @@ class Camera(DiscreteComponent):
         p = self.p
         if p.fidelity not in ("render", "ideal"):
             raise ParameterError("fidelity", p.fidelity, "must be 'render' or 'ideal'")
+        if p.shape_method not in ("contour", "moments"):
+            raise ParameterError("shape_method", p.shape_method, "must be 'contour' or 'moments'")
         if p.contrast not in ("fluorescent", "brightfield"):
             raise ParameterError("contrast", p.contrast, "must be 'fluorescent' or 'brightfield'")
         cat = load_catalogue()
@@ -166,6 +170,10 @@ class Camera(DiscreteComponent):
         if p.fidelity == "render":
             self.background = self.renderer.background_frame(self.rng, int(p.background_frames))
         else:
+            if p.shape_method != "contour" or p.sigma_denoise != 2.0:   # what the noise model was calibrated with
+                raise ParameterError("shape_method" if p.shape_method != "contour" else "sigma_denoise",
+                                     p.shape_method if p.shape_method != "contour" else p.sigma_denoise,
+                                     "ideal mode is calibrated for the default analysis (contour, 2 px)")
             self.noise = self._noise_model()
         self.queue: deque = deque()
         self.focused = False
@@ -222,7 +230,8 @@ class Camera(DiscreteComponent):
             shift = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
             window = int(math.ceil(2.0 * last.a + shift + 8.0))
         m = analyse(frame, self.background, polarity=r.polarity, edge_level=self.p.edge_level,
-                    psf_sigma_px=r.objective.psf_sigma / r.p, hint=hint, search_window=window)
+                    psf_sigma_px=r.objective.psf_sigma / r.p, hint=hint, search_window=window,
+                    method=self.p.shape_method, sigma_denoise=self.p.sigma_denoise)
         self.last_measurement = m
         if self.last_frames is not None:
             self.last_frames.append((t_mid, frame, m))

@@ -10,7 +10,17 @@ Pipeline (:func:`analyse`), all vectorised numpy / scipy.ndimage / scikit-image:
 1. background subtraction, polarity: g = s (I - B), s = +1 fluorescent, -1 brightfield;
 2. noise estimate sigma_n^2 = <(g[i, j+1] - g[i, j])^2> / 2 (neighbour differences: blind
    to the smooth background, includes the quantisation noise 1/12 DN^2);
-3. denoising: Gaussian filter of sigma_d px; white noise drops to sigma_n / (2 sqrt(pi) sigma_d);
+3. denoising and anti-aliasing: Gaussian filter of sigma_d px (default 2); white noise drops to
+   sigma_n / (2 sqrt(pi) sigma_d).  The filter is also what makes the contour independent of
+   where the outline falls on the pixel grid: the sampled image of a sharp cell edge (PSF
+   sigma ~0.3 px at 40x / 0.6) carries aliased spatial frequencies near the sampling
+   frequency 1/p, which move the half-level contour with the sub-pixel phase (period 1 px);
+   the filter attenuates them by exp(-2 pi^2 sigma_d^2) (1e-34 at sigma_d = 2, 3e-9 at 1).
+   Measured, noise-free, D = 0.022 along x, 200 random sub-pixel positions, brightfield 40x /
+   60 fps: the spread of D is 4.1e-4 at sigma_d = 1 (the old default), 8.1e-5 at 2, 6.1e-5 at
+   2.5, against a per-frame sigma of 8.5e-4 / 9.4e-4 / 1.0e-3 (scenarios/results/classify.md
+   section 4); the wider blur's larger curvature shift is removed to first order (step 7), its
+   second-order residue is a gain error of -1 % (calibrated, components.camera.noise_model);
 4. automatic threshold: Otsu's, floored at median + k sigma (k = ``min_snr``) so that a
    cell-free frame is "not found" instead of segmenting noise;
 5. connected components (8-connectivity), the largest or the one nearest to a guess;
@@ -20,7 +30,17 @@ Pipeline (:func:`analyse`), all vectorised numpy / scipy.ndimage / scikit-image:
    median, P the object's 95th percentile (plateau) and l = ``edge_level`` (1/2: for a
    straight edge and a symmetric PSF the half-level crossing is the true edge).
    ``method="pixel"``: the thesis's route, the centres of the boundary pixels of the
-   binary object (bwboundaries), which quantises the boundary to the pixel grid;
+   binary object (bwboundaries), which quantises the boundary to the pixel grid.
+   ``method="moments"``: no boundary; the shape from the second central moments of the
+   background-subtracted intensity g over the object dilated by ``moment_margin`` px,
+   M = sum g (r - r_c)(r - r_c)' / sum g, less the isotropic variance the optics and the
+   pixel box add, s^2 = sigma_psf^2 + 1/12 px^2 (a Gaussian PSF convolved with the stain adds
+   its variance to the moments exactly; pixel integration adds 1/12).  For a uniform
+   ellipse M = diag(a^2, b^2)/4 in its own frame, so a = 2 sqrt(lambda_1), b = 2 sqrt(lambda_2)
+   (a projected-thickness profile has a^2/5: the sizes scale, a/b and D do not).  Moments
+   of a sampled image depend on the sub-pixel position only through its aliased frequencies
+   (3.8e-5 spread in D, same set-up as step 3), but every pixel's noise enters weighted by
+   r^2: 1.4e-3 per frame at margin 2 (1.7x the contour's), so the contour is the default;
 7. curvature correction (contour method): a Gaussian blur of total variance
    s^2 = sigma_d^2 + sigma_psf^2 + 1/12 (denoising, optics, pixel box, in px^2) moves the
    half-level contour inwards by s^2 kappa / 2, kappa the local curvature, so
@@ -234,12 +254,12 @@ def _percentile(v: np.ndarray, q: float) -> float:
 
 
 def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: int = 1,
-            sigma_denoise: float = 1.0, edge_level: float = 0.5, method: str = "contour",
+            sigma_denoise: float = 2.0, edge_level: float = 0.5, method: str = "contour",
             min_snr: float = 6.0, min_area: int = 12, select: str = "largest",
             guess: tuple[float, float] | None = None, max_residual: float = 0.5,
             keep_boundary: bool = False, psf_sigma_px: float = 0.0,
             correct_curvature: bool = True, hint: tuple[float, float] | None = None,
-            search_window: int = 32) -> Measurement:
+            search_window: int = 32, moment_margin: int = 2) -> Measurement:
     """Measure the cell in one frame (see the module docstring); never raises on content.
 
     ``hint`` = (col, row), e.g. the last measured or the predicted centre: the whole pipeline
@@ -267,7 +287,7 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
                          polarity, sigma_denoise, edge_level, method, min_snr, min_area, select,
                          None if guess is None else (guess[0] - c0, guess[1] - r0), max_residual,
                          keep_boundary, psf_sigma_px, correct_curvature,
-                         (r0 > 0, c0 > 0, r1 < H, c1 < W))
+                         (r0 > 0, c0 > 0, r1 < H, c1 < W), moment_margin)
             if m.found:
                 m.x += c0
                 m.y += r0
@@ -276,12 +296,12 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
                 return m
     return _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min_snr,
                     min_area, select, guess, max_residual, keep_boundary, psf_sigma_px,
-                    correct_curvature, (False, False, False, False))
+                    correct_curvature, (False, False, False, False), moment_margin)
 
 
 def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min_snr, min_area,
              select, guess, max_residual, keep_boundary, psf_sigma_px, correct_curvature,
-             inner_sides) -> Measurement:
+             inner_sides, moment_margin=2) -> Measurement:
     """The pipeline on one array.  ``inner_sides`` = (top, left, bottom, right): True where the
     array side is a window cut inside the frame (touching it means "look at the full frame")."""
     if background is not None:
@@ -358,8 +378,10 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
         if any(inner_sides) and (rr.min() + r0 <= 0 or cc.min() + c0 <= 0
                                  or rr.max() + r0 >= H - 1 or cc.max() + c0 >= W - 1):
             return _not_found("edge", area=float(vals.size), snr=snr)
+    elif method == "moments":
+        return _moments(g, obj, sl, H, W, float(vals.size), snr, level, psf_sigma_px, moment_margin)
     else:
-        raise ValueError(f"method must be 'contour' or 'pixel': {method!r}")
+        raise ValueError(f"method must be 'contour', 'pixel' or 'moments': {method!r}")
     try:
         xc, yc, a, b, ang, P, res = fit_ellipse(cols, rows)
     except (EllipseFitError, np.linalg.LinAlgError):
@@ -375,3 +397,32 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
     return Measurement(status == STATUS_OK, status, xc, yc, a, b, ang, (a - b) / (a + b),
                        axis_deformation(a, b, ang), res, float(vals.size), float(snr), level,
                        np.column_stack([cols, rows]) if keep_boundary else None)
+
+
+def _moments(g, obj, sl, H, W, area, snr, level, psf_sigma_px, margin) -> Measurement:
+    """Shape from the background-subtracted intensity moments inside the object dilated by
+    ``margin`` px (module docstring, method ``moments``)."""
+    r0, r1 = sl[0].start - margin, sl[0].stop + margin
+    c0, c1 = sl[1].start - margin, sl[1].stop + margin
+    if r0 < 0 or c0 < 0 or r1 > H or c1 > W:
+        return _not_found("edge", area=area, snr=snr)
+    mask = np.zeros((r1 - r0, c1 - c0), bool)
+    mask[margin:-margin, margin:-margin] = obj
+    mask = ndimage.binary_dilation(mask, structure=_STRUCT8, iterations=margin)
+    rr, cc = np.nonzero(mask)
+    w = g[r0:r1, c0:c1][mask]
+    S = float(w.sum())
+    if not S > 0:
+        return _not_found("fit_failed", area=area, snr=snr)
+    xc, yc = float(w @ cc) / S, float(w @ rr) / S
+    dx, dy = cc - xc, rr - yc
+    s2 = psf_sigma_px ** 2 + 1.0 / 12.0
+    mxx, myy, mxy = float(w @ (dx * dx)) / S - s2, float(w @ (dy * dy)) / S - s2, float(w @ (dx * dy)) / S
+    half = 0.5 * (mxx + myy)
+    q = math.hypot(0.5 * (mxx - myy), mxy)
+    if not half - q > 0:
+        return _not_found("fit_failed", area=area, snr=snr)
+    a, b = 2.0 * math.sqrt(half + q), 2.0 * math.sqrt(half - q)
+    ang = 0.5 * math.atan2(2 * mxy, mxx - myy)
+    return Measurement(True, STATUS_OK, xc + c0, yc + r0, a, b, ang, (a - b) / (a + b),
+                       axis_deformation(a, b, ang), math.nan, area, float(snr), level)
