@@ -19,9 +19,11 @@ been found (the analysis falls back to the full frame if the cell is not in the 
 exposure midpoint plus the render mode's error, calibrated across D per objective / camera /
 contrast (components.camera.noise_model, components/data/camera_noise.json); the cell is found
 when its blurred outline lies inside the ROI.  In focus and in brightfield, the pixel-lattice part of the error
-(a deterministic function of the cell's sub-pixel position and shape) is taken exactly from the
-noise-free expected frame, so a held cell that shifts with the flow sees the same
-flow-correlated error in both modes.  Ideal mode omits the biases of defocus and the render
+(a deterministic function of the cell's sub-pixel position and shape; 1.0e-4 in D with the
+2 px anti-alias filter, image_analysis step 3) is taken exactly from the noise-free expected
+frame, so a held cell that shifts with the flow sees the same error in both modes.
+``shape_method`` / ``sigma_denoise`` choose the render mode's analysis (ideal mode is
+calibrated for the default, contour with 2 px).  Ideal mode omits the biases of defocus and the render
 mode's outliers.
 
 Deformation outputs (both modes, one estimator): ``D_meas`` is the thesis's signed D along
@@ -29,7 +31,7 @@ the flow axes, (X - Y)/(X + Y) with X along the outlet axis (image_analysis step
 unsigned (a - b)/(a + b) is ``D_abs`` and the orientation ``angle_meas`` (secondary: D_abs is
 Rayleigh-biased, mean 1.25 sigma_D, at D ~ 0).  Background: the mean of
 ``background_frames`` cell-free frames (default 256: its fixed pattern, sigma_D / sqrt(N_bg)
-in D, is ~3.6e-4 fluorescent / 5e-5 brightfield at 60 fps; a per-cell zero-flow baseline
+in D, is ~4.5e-4 fluorescent / 6.5e-5 brightfield at 60 fps; a per-cell zero-flow baseline
 removes it, components.studies.classify).
 
 Focus.  The focal plane is ``z_focus``; with ``focus_on_arrival`` the operator refocuses once,

@@ -15,7 +15,9 @@ Pipeline (:func:`analyse`), all vectorised numpy / scipy.ndimage / scikit-image:
    where the outline falls on the pixel grid: the sampled image of a sharp cell edge (PSF
    sigma ~0.3 px at 40x / 0.6) carries aliased spatial frequencies near the sampling
    frequency 1/p, which move the half-level contour with the sub-pixel phase (period 1 px);
-   the filter attenuates them by exp(-2 pi^2 sigma_d^2) (1e-34 at sigma_d = 2, 3e-9 at 1).
+   the filter attenuates what folds to near the Nyquist frequency 1/(2p) by
+   exp(-pi^2 sigma_d^2 / 2) (7e-3 at sigma_d = 1, 3e-9 at 2); what folds to low frequencies
+   no filter removes, and sets the floor (the intensity moments' 3.8e-5, below).
    Measured, noise-free, D = 0.022 along x, 200 random sub-pixel positions, brightfield 40x /
    60 fps: the spread of D is 4.1e-4 at sigma_d = 1 (the old default), 8.1e-5 at 2, 6.1e-5 at
    2.5, against a per-frame sigma of 8.5e-4 / 9.4e-4 / 1.0e-3 (scenarios/results/classify.md
@@ -40,7 +42,7 @@ Pipeline (:func:`analyse`), all vectorised numpy / scipy.ndimage / scikit-image:
    (a projected-thickness profile has a^2/5: the sizes scale, a/b and D do not).  Moments
    of a sampled image depend on the sub-pixel position only through its aliased frequencies
    (3.8e-5 spread in D, same set-up as step 3), but every pixel's noise enters weighted by
-   r^2: 1.4e-3 per frame at margin 2 (1.7x the contour's), so the contour is the default;
+   r^2: 1.5e-3 per frame at margin 2 (1.6x the 2 px contour's), so the contour is the default;
 7. curvature correction (contour method): a Gaussian blur of total variance
    s^2 = sigma_d^2 + sigma_psf^2 + 1/12 (denoising, optics, pixel box, in px^2) moves the
    half-level contour inwards by s^2 kappa / 2, kappa the local curvature, so

@@ -31,9 +31,10 @@ points and held beyond D = 0.1.
 
 Pixel lattice (``--lattice``, merged into the same entries).  Part of the error is not noise: the
 contour of a noise-free frame misses the true D by an amount that depends on where the outline
-falls on the pixel grid (sub-pixel position, D, orientation), ~1e-3 peak to peak in D for a
-D = 0.022 cell along x stepped through one pixel at brightfield 40x / 60 fps
-(scenarios/results/classify.md section 4).  A cell at rest at a fresh random position each frame
+falls on the pixel grid (sub-pixel position, D, orientation): with the 2 px anti-alias filter
+(image_analysis step 3) a spread of 1.0e-4 over random positions and orientations at 40x /
+60 fps, a tenth of the per-frame sigma (it was 2.9e-4 with the old 1 px filter; the
+components/data/camera_noise.json ``sigma_lattice_*``; scenarios/results/classify.md section 2).  A cell at rest at a fresh random position each frame
 sees it as white noise (it is part of sigma_par, sigma_perp above); a held cell that shifts by a
 few um with each flow step sees a flow-correlated error.  The ideal mode therefore takes the
 lattice error of the true cell exactly, from the noise-free render at the cell's position
