@@ -24,7 +24,10 @@ Pipeline (:func:`analyse`), all vectorised numpy / scipy.ndimage / scikit-image:
    section 4); the wider blur's larger curvature shift is removed to first order (step 7), its
    second-order residue is a gain error of -1 % (calibrated, components.camera.noise_model);
 4. automatic threshold: Otsu's, floored at median + k sigma (k = ``min_snr``) so that a
-   cell-free frame is "not found" instead of segmenting noise;
+   cell-free frame is "not found" instead of segmenting noise (k = 10: with the 2 px filter a
+   dim fluorescent frame's rounded noise, 0.1 DN of shot noise per pixel, is not white and
+   exceeded 6 sigma in 12 of 40 cell-free 256 x 240 frames, 1 at 8, 0 at 10; a 60 fps
+   fluorescent cell reads snr ~55);
 5. connected components (8-connectivity), the largest or the one nearest to a guess;
    hole filling; an object touching the ROI border is rejected ("edge");
 6. boundary.  ``method="contour"`` (default): the sub-pixel iso-contour (marching
@@ -257,7 +260,7 @@ def _percentile(v: np.ndarray, q: float) -> float:
 
 def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: int = 1,
             sigma_denoise: float = 2.0, edge_level: float = 0.5, method: str = "contour",
-            min_snr: float = 6.0, min_area: int = 12, select: str = "largest",
+            min_snr: float = 10.0, min_area: int = 12, select: str = "largest",
             guess: tuple[float, float] | None = None, max_residual: float = 0.5,
             keep_boundary: bool = False, psf_sigma_px: float = 0.0,
             correct_curvature: bool = True, hint: tuple[float, float] | None = None,
@@ -395,6 +398,10 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
         # the true edge (kappa = curvature: a / b^2 at the major vertices, b / a^2 at the minor)
         s2 = sigma_denoise ** 2 + psf_sigma_px ** 2 + 1.0 / 12.0
         a, b = a + s2 * a / (2 * b * b), b + s2 * b / (2 * a * a)
+    if b < 1.0 or (a - b) / (a + b) > 0.6:
+        # not a cell: with the 2 px filter a dim fluorescent frame's noise forms blobs of
+        # 20-40 px (above min_area) whose contours fit needle-like "ellipses" (b 0.1-0.6 px)
+        return _not_found("fit_failed", area=float(vals.size), snr=snr)
     status = STATUS_OK if res <= max(max_residual, 0.05 * b) else "poor_fit"
     return Measurement(status == STATUS_OK, status, xc, yc, a, b, ang, (a - b) / (a + b),
                        axis_deformation(a, b, ang), res, float(vals.size), float(snr), level,
