@@ -96,3 +96,25 @@ def test_the_gain_schedule_at_a_high_flow_matches_the_running_model():
                                (at["p_chamber_left"], at["p_chamber_right"]))
     assert row["plant_gain"] == pytest.approx(g_fd, rel=0.05)
     assert abs(ctrl["plant_gain"]) > 1.5 * abs(g_fd)
+
+
+@pytest.mark.slow
+def test_a_device_is_commissioned_once_for_many_cells_and_again_when_it_changes(monkeypatch):
+    """A classify study reads one scenario per cell: the commissioning (a steady chip-valve solve
+    and the linearised G(e) schedule, seconds each) depends on the chip, valves, controller,
+    connections and valve gap only, so cells of another modulus seen by another camera seed reuse it with equal
+    results, and a changed valve is commissioned anew."""
+    import components.control.commissioning as com
+    calls = []
+    real = com.device_operating_point
+    monkeypatch.setattr(com, "_COMMISSIONED", {})
+    monkeypatch.setattr(com, "device_operating_point", lambda raw, keys: calls.append(1) or real(raw, keys))
+    _, a = read_scenario(HOLD, ["components.cell.parameters.G=38 Pa"])
+    _, b = read_scenario(HOLD, ["components.cell.parameters.G=380 Pa", "components.camera.parameters.seed=7"])
+    assert len(calls) == 1
+    assert a["derived"]["commissioning"] == b["derived"]["commissioning"]
+    assert a["components"]["controller"] == b["components"]["controller"]
+    assert a["components"]["valve_left"] == b["components"]["valve_left"]
+    _, c = read_scenario(HOLD, ["components.valve_right.parameters.resistance_factor=0"])
+    assert len(calls) == 2
+    assert c["derived"]["commissioning"]["bias_command"] != a["derived"]["commissioning"]["bias_command"]

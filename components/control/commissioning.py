@@ -50,6 +50,8 @@ from G at setup, so a commissioned G commissions the loop gains too.
 """
 from __future__ import annotations
 
+import copy
+import json
 import math
 
 import numpy as np
@@ -65,6 +67,8 @@ DELTA_STEP = 1e-3      # V, half-width of the central difference
 
 
 VALVE_START = ("initial_command", "initial_p_gauge")   # a valve's 'auto' start: bias and its chamber pressure
+DEVICE_PARTS = ("chip", "valve", "valve_left", "valve_right", "controller")   # what commissioning reads
+_COMMISSIONED: dict[str, dict] = {}     # one device, many cells: a study commissions it once per process
 
 
 def _build(raw: dict, name: str, **extra):
@@ -261,13 +265,11 @@ def commission(raw: dict) -> dict:
                     del comps[n]["parameters"][k]
         return raw
     where = "components.controller.parameters"
-    ctrl = controller_parameters(raw)
-    dev = StaticDevice(raw, operating_flow(ctrl))
-    if dev.dual:
-        res = commission_dual_valve(dev, -ctrl["command_max_dual"], ctrl["command_max_dual"])
-    else:
-        gap = si_value((raw.get("parameters") or {}).get("valve_gap"), "m", "parameters.valve_gap")
-        res = commission_two_valves(dev, gap, ctrl["command_min"], ctrl["command_max"])
+    key = json.dumps([{n: comps[n] for n in DEVICE_PARTS if n in comps}, raw.get("connections"),
+                      (raw.get("parameters") or {}).get("valve_gap"), keys], sort_keys=True, default=str)
+    if key not in _COMMISSIONED:
+        _COMMISSIONED[key] = device_operating_point(raw, keys)
+    res = copy.deepcopy(_COMMISSIONED[key])
     for n, side in ((n, n.split("_")[1]) for n in starts):       # start each valve at its commissioned state
         vp = comps[n]["parameters"]
         if "bias_command" not in res:
@@ -276,8 +278,6 @@ def commission(raw: dict) -> dict:
             vp["initial_command"] = f"{res['bias_command']:.9g} V"
         if vp.get("initial_p_gauge") == AUTO:
             vp["initial_p_gauge"] = f"{res[f'p_chamber_{side}']:.9g} Pa"
-    if not dev.dual and {"plant_gain_schedule", "tau_valve"} & set(keys):
-        res.update(loop_plant(raw, ctrl, res["bias_command"]))
     units = dict(bias_command="V", dual_bias="V", plant_gain="m/V", tau_valve="s")
     for k in [k for k in keys if k == "plant_gain_schedule"]:
         if k not in res:
@@ -289,5 +289,21 @@ def commission(raw: dict) -> dict:
             raise ScenarioError(f"{where}.{k}", AUTO, "not commissioned for this valve arrangement")
         ctrl_raw[k] = f"{res[k]:.9g} {units[k]}"
     raw.setdefault("derived", {})["commissioning"] = {
-        "q_main": f"{dev.q_main:.6g} m^3/s", **{k: f"{v:.9g}" for k, v in res.items()}}
+        "q_main": f"{res.pop('q_main'):.6g} m^3/s", **{k: f"{v:.9g}" for k, v in res.items()}}
     return raw
+
+
+def device_operating_point(raw: dict, keys: list[str]) -> dict:
+    """The commissioned bias, gaps, chamber pressures and plant gain (and the G(e) schedule and
+    valve lag if asked for) of the device in ``raw``, with its operating flow ``q_main``."""
+    ctrl = controller_parameters(raw)
+    dev = StaticDevice(raw, operating_flow(ctrl))
+    if dev.dual:
+        res = commission_dual_valve(dev, -ctrl["command_max_dual"], ctrl["command_max_dual"])
+    else:
+        gap = si_value((raw.get("parameters") or {}).get("valve_gap"), "m", "parameters.valve_gap")
+        res = commission_two_valves(dev, gap, ctrl["command_min"], ctrl["command_max"])
+    if not dev.dual and {"plant_gain_schedule", "tau_valve"} & set(keys):
+        res.update(loop_plant(raw, ctrl, res["bias_command"]))
+    res["q_main"] = dev.q_main
+    return res
