@@ -63,7 +63,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 #: measurement times T (s) after the start of the modulation: c is fitted on the hold (the
 #: baseline at the operating point) and the first T seconds of the modulation
-MEASUREMENT_TIMES = (1.0, 1.5, 2.0)
+MEASUREMENT_TIMES = (1.0, 1.5, 2.0, 3.0, 4.0)
 OUTPUT_KEYS = (["status", "capture_s", "hold_s", "fill_s", "release_s", "n_frames_total"]
                + [f"{k}_{int(T * 1000)}ms" for T in MEASUREMENT_TIMES for k in ("c", "c_se", "n")])
 
