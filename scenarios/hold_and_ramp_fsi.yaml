@@ -34,12 +34,12 @@ components:
       tuning: scenarios/tuned/hold_and_ramp.yaml
       capture_eT: 0.3                # capture at e T = 0.3, then ramp
       q_cell_inject: 0.3 uL/min      # as hold_and_ramp.yaml
-      levels:                        # as hold_and_ramp.yaml (18.5 to 46.2 1/s there)
+      levels:                        # as hold_and_ramp.yaml (up to the 60 fps envelope there)
         - {q: 0.5 uL/min, hold: 1.5 s}
-        - {q: 0.75 uL/min, hold: 1.5 s}
-        - {q: 1.0 uL/min, hold: 1.5 s}
-        - {q: 1.15 uL/min, hold: 1.5 s}
-        - {q: 1.3 uL/min, hold: 1.5 s}
+        - {q: 0.57 uL/min, hold: 1.5 s}
+        - {q: 0.64 uL/min, hold: 1.5 s}
+        - {q: 0.71 uL/min, hold: 1.5 s}
+        - {q: 0.79 uL/min, hold: 1.5 s}
 connections:
   - [chip.strain_rate, cell_reduced.strain_rate]
 outputs: [cell_reduced.D, transport.x, transport.y, controller.x_est, controller.y_est, controller.xs_est,
