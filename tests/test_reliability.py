@@ -231,7 +231,7 @@ def test_a_second_run_into_a_locked_folder_is_refused(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.wait(60)
+        proc.communicate(timeout=180)   # drain its pipes while it saves (timed out at 60 s in full runs at load 5)
     assert code == 2 and len(err.splitlines()) == 1 and f"another run (pid {proc.pid})" in err
     # the interrupted first run moved into place, complete = False, its own summary
     summary = json.loads((out / "summary.json").read_text())
