@@ -235,20 +235,23 @@ def test_rollback_with_an_fmu_inside_a_hybrid_run(tmp_path):
     assert np.max(np.abs(rolled - clean)) < 1e-3
 
 
-def test_hybrid_equals_the_monolithic_reference_on_the_fluidic_valve_bench():
-    """Pumps + chip + two valves, the left one driven shut from 20 ms: hybrid at 1e-4 against
-    the monolithic solve at 1e-8 (both co-integrate; error per signal relative to its range)."""
+def _run_fluidic_valve_bench(master: str, duration: str = "40 ms"):
+    """bench_fluidic_valve.yaml (pumps + chip + two valves) under ``master``, completed."""
     from pathlib import Path
     from cosim.run import run_scenario
     from cosim.scenario import read_scenario
-    from components.studies.benchmarks import FLUIDIC_SIGNALS, errors
     scenario = Path(__file__).resolve().parents[1] / "scenarios" / "bench_fluidic_valve.yaml"
+    spec, raw = read_scenario(scenario, [f"duration={duration}", master])
+    out = run_scenario(spec, raw, progress=False, plots=False)
+    assert out.complete, out.error
+    return out
 
-    def run(master):
-        spec, raw = read_scenario(scenario, ["duration=40 ms", master])
-        out = run_scenario(spec, raw, progress=False, plots=False)
-        assert out.complete, out.error
-        return out
+
+def test_hybrid_equals_the_monolithic_reference_on_the_fluidic_valve_bench():
+    """Pumps + chip + two valves, the left one driven shut from 20 ms: hybrid at 1e-4 against
+    the monolithic solve at 1e-8 (both co-integrate; error per signal relative to its range)."""
+    from components.studies.benchmarks import FLUIDIC_SIGNALS, errors
+    run = _run_fluidic_valve_bench
     ref = run("master={type: monolithic, step: 1 ms, rtol: 1e-8}")
     hyb = run("master={type: hybrid, step: 1 ms, tolerance: 1e-4}")
     gs = run("master={type: gauss_seidel, step: 1 ms}")
@@ -264,21 +267,11 @@ def test_cvodes_meets_its_tolerance_on_the_fluidic_valve_bench(tol):
     """hybrid with ``method: CVODES`` (one cold-started CVODES solve per communication interval)
     against the monolithic solve at 1e-8 on pumps + chip + two valves: error <= 3 x tolerance.
     A block without a compiled form (the numpy path) is refused before the run."""
-    from pathlib import Path
-    from cosim.run import run_scenario
-    from cosim.scenario import read_scenario
     from components.studies.benchmarks import FLUIDIC_SIGNALS, errors
-    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "bench_fluidic_valve.yaml"
-
-    def run(master):
-        spec, raw = read_scenario(scenario, ["duration=40 ms", master])
-        out = run_scenario(spec, raw, progress=False, plots=False)
-        assert out.complete, out.error
-        return out
+    run = _run_fluidic_valve_bench
     ref = run("master={type: monolithic, step: 1 ms, rtol: 1e-8}")
     cv = run("master={type: hybrid, step: 1 ms, tolerance: %g, method: CVODES}" % tol)
     assert max(errors(cv.arrays, ref.arrays, FLUIDIC_SIGNALS).values()) <= 3 * tol
     from cosim.errors import ScenarioError
-    spec, raw = read_scenario(scenario, ["duration=1 ms", "master={type: hybrid, step: 1 ms, method: CVODES, compiled: false}"])
     with pytest.raises(ScenarioError, match="CVODES"):
-        run_scenario(spec, raw, progress=False, plots=False)
+        run("master={type: hybrid, step: 1 ms, method: CVODES, compiled: false}", "1 ms")
