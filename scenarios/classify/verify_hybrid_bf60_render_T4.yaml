@@ -11,8 +11,8 @@ set:
   components.transport.parameters.settling_velocity: 0 m/s
   components.camera.parameters.fidelity: render
 populations:
-  - {name: soft, cell_type: fibroblast_cancerous, n: 15}
-  - {name: stiff, cell_type: fibroblast_3T3, n: 15}
+  - {name: soft, cell_type: fibroblast_cancerous, n: 50}
+  - {name: stiff, cell_type: fibroblast_3T3, n: 50}
 positive: soft
 seed: 0
 save_runs: true
