@@ -183,8 +183,12 @@ def test_allow_import_admits_a_module_the_user_trusts(tmp_path, capsys, monkeypa
 
 # ---- runs are not lost ---------------------------------------------------------------------
 def _cosim(*args):
+    """``cosim run`` in a subprocess that takes Ctrl-C (SIGINT) as a user's terminal would send it,
+    also when the test session itself was started in the background with SIGINT ignored (an
+    ignored signal is inherited through exec, and Python then installs no KeyboardInterrupt)."""
     return subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", *args, "--quiet", "--no-plots"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _wait_for_rows(path: Path, proc, timeout=120.0) -> int:
@@ -231,7 +235,7 @@ def test_a_second_run_into_a_locked_folder_is_refused(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.communicate(timeout=180)   # drain its pipes while it saves (timed out at 60 s in full runs at load 5)
+        proc.communicate(timeout=60)
     assert code == 2 and len(err.splitlines()) == 1 and f"another run (pid {proc.pid})" in err
     # the interrupted first run moved into place, complete = False, its own summary
     summary = json.loads((out / "summary.json").read_text())
