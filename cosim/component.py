@@ -292,12 +292,6 @@ class ContinuousComponent(Component):
         """(df/dx, df/du, dg/dx, dg/du), or None when the component cannot give it."""
         return None
 
-    def continuous_form_differs(self) -> tuple[str, str, str] | None:
-        """(parameter, value, why) when ``derivatives``/``outputs`` are not this component's
-        model as set up (only its ``do_step`` is), else None: masters that integrate the
-        continuous form (hybrid, monolithic) refuse such a component before the run."""
-        return None
-
     def held_inputs(self) -> dict[str, float]:
         """Inputs sampled and held every T seconds (name -> T; module docstring); none by default."""
         return {}

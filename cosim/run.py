@@ -41,8 +41,6 @@ def make_master(spec: ScenarioSpec, system):
     cls = MASTERS[m.type]
     try:
         return cls(system, m.step, m.extrapolation, **m.master_options())
-    except ScenarioError:      # the master refused a component's parameter: keep its key
-        raise
     except TypeError as exc:
         raise ScenarioError("master", m.type, f"option not accepted by this master ({exc})") from None
     except (ValueError, ComponentError) as exc:

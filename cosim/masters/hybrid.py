@@ -75,7 +75,6 @@ from scipy.linalg.lapack import dgetrf, dgetrs, zgetrf, zgetrs
 from scipy.optimize import brentq
 
 from ..component import ComponentError, ContinuousComponent, DiscreteComponent, Status
-from ..errors import ScenarioError
 from .base import Master
 from .block import ContinuousBlock
 
@@ -130,18 +129,11 @@ class CvodesInterval:
 
 
 def classify(system) -> tuple[list[str], list[str], list[str]]:
-    """(continuous, discrete, co-simulation-only) component names, in system order; a continuous
-    component whose continuous form is not its model as set up (``continuous_form_differs``) is refused."""
+    """(continuous, discrete, co-simulation-only) component names, in system order."""
     cont, disc, cosim = [], [], []
     for name in system.order:
         comp = system.components[name]
         if isinstance(comp, ContinuousComponent):
-            differs = comp.continuous_form_differs()
-            if differs is not None:
-                key, value, why = differs
-                raise ScenarioError(f"components.{name}.parameters.{key}", value,
-                                    f"{why}; the hybrid and monolithic masters integrate that form: use a "
-                                    f"fixed-step master (gauss_seidel) or change the parameter")
             cont.append(name)
         elif isinstance(comp, DiscreteComponent) or comp.sample_period:
             disc.append(name)
