@@ -39,7 +39,7 @@ components:
         - {q: 1.0 uL/min, hold: 1 s}
         - {q: 0.5 uL/min, hold: 1 s}
 outputs: [transport.x, transport.y, transport.z, transport.vx, transport.vy, cell.a, cell.b, cell.angle, controller.phase, controller.lost, controller.loss_reason,
-          controller.level, chip.strain_rate, cell.D, cell.D_x, camera.D_meas, camera.D_abs,
+          controller.level, controller.strain_rate_est, chip.strain_rate, cell.D, cell.D_x, camera.D_meas, camera.D_abs,
           camera.angle_meas, camera.found, camera.t_meas, pump_main.volume, pump_cell.volume,
           chip.volume_out, chip.volume_stored]
 record_every: 1

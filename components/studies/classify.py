@@ -22,9 +22,11 @@ cell sinking out of the focal plane, the one drift the model has, so the term is
 when the camera's autofocus follows the cell (``focus_tracking``), where it would only
 cost precision (e and t are correlated by the modulation), and for a neutrally buoyant cell
 (``settling_velocity: 0``, a density-matched buffer), which stays in the focal plane.  The up-and-down modulation
-keeps c apart from s and b.  e_k is the chip's strain rate at the frame's exposure
-midpoint (the calibrated flow-to-strain-rate map of the chip; the supervisor knows the
-flow).  The score of a cell is its c: soft cells have ~10x the compliance of stiff ones.
+keeps c apart from s and b.  e_k is what the device knows of the strain rate at the
+frame's exposure midpoint: the controller's online estimate ``controller.strain_rate_est``
+(the commanded flows through the commissioned chip model,
+components/control/strain_rate_estimate.py), never the true ``chip.strain_rate``.  The score
+of a cell is its c: soft cells have ~10x the compliance of stiff ones.
 
 Classification (:func:`auc`, :func:`roc_curve`): ROC of the score between the two
 populations (threshold on c, the ``positive`` population above) and its area, the
@@ -110,7 +112,7 @@ def summarise(results, scenario=None) -> dict:
                capture_s=(out["capture_time_s"] - fill) if out.get("capture_time_s") is not None else math.nan)
     t, phase = _get(results, "time", "t"), _get(results, "controller.phase")
     lost = _get(results, "controller.lost")
-    e, tm, found = _get(results, "chip.strain_rate"), _get(results, "camera.t_meas"), _get(results, "camera.found")
+    e, tm, found = _get(results, "controller.strain_rate_est"), _get(results, "camera.t_meas"), _get(results, "camera.found")
     D_abs, ang = _get(results, "camera.D_abs"), _get(results, "camera.angle_meas")
     for T in MEASUREMENT_TIMES:
         for k in ("c", "c_se"):
