@@ -66,13 +66,18 @@ def test_current_drive_force_does_not_depend_on_coil_resistance():
     assert abs(gaps["voltage", 0.1] - gaps["voltage", 0.0]) > 1e-3 * gaps["voltage", 0.0]
 
 
-def test_setup_hook_commissions_zero_bias():
+@pytest.fixture(scope="module")
+def commissioned():
+    from cosim.scenario import resolve_scenario
+    return resolve_scenario({"name": "cd", "assembly": "components.valve.current_drive:CURRENT_DRIVE_STRETCHER",
+                             "duration": "1 s", "master": {"type": "gauss_seidel", "step": "1 ms"}})
+
+
+def test_setup_hook_commissions_zero_bias(commissioned):
     """The assembled current-drive device: preload from the chip's operating pressure, the
     commissioned bias then needs no coil force (|bias| x G_i x K_f < 1e-9 of the preload)."""
-    from cosim.scenario import resolve_scenario
-    raw = resolve_scenario({"name": "cd", "assembly": "components.valve.current_drive:CURRENT_DRIVE_STRETCHER",
-                            "duration": "1 s", "master": {"type": "gauss_seidel", "step": "1 ms"}})
     from cosim.units import parse_quantity
+    raw = commissioned
     ctrl = raw["components"]["controller"]["parameters"]
     bias = parse_quantity(ctrl["bias_command"], "V")
     F0 = parse_quantity(raw["components"]["valve_left"]["parameters"]["spring_preload"], "N")
@@ -85,3 +90,24 @@ def test_setup_hook_commissions_zero_bias():
     p_ch = float(raw["derived"]["commissioning"]["p_chamber_left"])
     assert F0 == pytest.approx(mem.stiffness * (200e-6 - 30.2e-6) + mem.tip_area * p_ch, rel=5e-3)
     assert math.isfinite(parse_quantity(ctrl["plant_gain"], "m/V"))
+
+
+def test_gain_schedule_is_per_command_volt_like_the_voltage_drives(commissioned):
+    """The loop's G(e) schedule is in the controller's unit, m per command volt: each row equals
+    the 10 Hz gain of the same preloaded valve in voltage drive with the same force per volt
+    (G_i R = 0.0341 V/V; bias 0 V is the same equilibrium, no coil force in either drive), an
+    independent linearisation differing only in the back-EMF damping (Kb^2/R ~ 0.02 N s/m
+    against the fluid's ~340).  Read per amp of current reference, it was 1/G_i = 117x larger."""
+    from cosim.scenario import given_parameters
+    from components.valve.plant_response import linearise
+    rows = commissioned["components"]["controller"]["parameters"]["plant_gain_schedule"]
+    _, chip = given_parameters(commissioned, "chip")
+    vspec = commissioned["components"]["valve_left"]
+    written = {k: v for k, v in vspec["parameters"].items() if k not in ("initial_command", "initial_p_gauge")}
+    _, valve = given_parameters({"components": {"valve_left": {**vspec, "parameters": written}}}, "valve_left")
+    assert valve["drive_mode"] == "current"
+    voltage = {**valve, "drive_mode": "voltage", "amplifier_gain": valve["amplifier_gain"] * 4.0}
+    for row in (rows[0], rows[-1]):
+        P = linearise(chip, voltage, q_main=row["q_main"], bias=0.0)
+        assert P.per == "V"
+        assert row["plant_gain"] == pytest.approx(P.frequency_response([10.0])[0, 0].real, rel=0.02)
