@@ -72,3 +72,49 @@ def test_low_frequency_sine_gain_is_the_commissioned_static_gain():
     G = parse_quantity(raw["components"]["controller"]["parameters"]["plant_gain"], "m/V")
     amp = 5e-4
     assert pneumatic_sine(raw, 0.1, amp) / amp == pytest.approx(abs(G), rel=0.01)
+
+
+def test_control_line_is_an_exact_first_order_low_pass():
+    """A set-point step through a (near-instant) regulator and the line: p_c = P (1 - e^(-t/tau_line))."""
+    tau, P = 20e-3, 4000.0
+    v = PneumaticValve("v", ideal_dac=True, time_constant=1e-6, update_rate=1e5, line_time_constant=tau)
+    dt, err = 1e-3, 0.0
+    for k in range(100):
+        v.set_inputs({"command": 2.0, "p_gauge": 0.0, "R_chamber": 0.0})
+        v.do_step(k * dt, dt)
+        err = max(err, abs(v.get_output("control_pressure") - P * (1 - math.exp(-(k + 1) * dt / tau))))
+    assert err < 1e-3 * P                 # the regulator reaches P within its first 10 us update
+
+
+@pytest.fixture(scope="module")
+def fast_supply_device():
+    """The commissioned pneumatic device with a near-instant regulator and no line filter."""
+    from cosim.scenario import read_scenario
+    over = [f"components.valve_{s}.parameters.{k}={v}" for s in ("left", "right")
+            for k, v in (("time_constant", "10 us"), ("line_time_constant", "0 s"))]
+    return read_scenario("scenarios/hold_and_ramp_pneumatic.yaml", over)[1]
+
+
+@pytest.mark.slow
+def test_swept_flow_zero_and_its_cancellation_by_the_matched_line(fast_supply_device):
+    """Time domain, 0.5 uL/min: with no lag x_s per command is G_0 (1 + j w T_z), so |H(3 Hz)| /
+    |H(0.1 Hz)| = sqrt(1 + (2 pi 3 T_z)^2) with T_z from the chip's static slopes
+    (:func:`swept_flow_zero`, an independent calculation); a line low-pass tau_line = T_z
+    cancels the zero: |H| flat to 3 % from 0.1 to 30 Hz."""
+    import copy
+
+    from components.control.commissioning import operating_flow, controller_parameters
+    from components.valve.alternatives import pneumatic_sine
+    from components.valve.pneumatic_valve import swept_flow_zero
+    raw = fast_supply_device
+    T_z = swept_flow_zero(raw, operating_flow(controller_parameters(raw)))
+    assert 0.03 < T_z < 0.1
+    amp = 1e-4
+    h = {f: pneumatic_sine(raw, f, amp) for f in (0.1, 3.0)}
+    assert h[3.0] / h[0.1] == pytest.approx(math.hypot(1.0, 2 * math.pi * 3.0 * T_z), rel=0.03)
+    matched = copy.deepcopy(raw)
+    for s in ("left", "right"):
+        matched["components"][f"valve_{s}"]["parameters"]["line_time_constant"] = f"{T_z} s"
+    h0 = pneumatic_sine(matched, 0.1, amp)
+    for f in (3.0, 30.0):
+        assert pneumatic_sine(matched, f, amp) / h0 == pytest.approx(1.0, abs=0.03)

@@ -21,8 +21,23 @@ closing pressure against membrane geometry and pressure)
   no off-chip holes).
 * Control pressure: the control channel is fed by a pressure regulator of the class of
   components.valve.pressure_regulator (quantised first-order source with Ornstein-Uhlenbeck
-  noise, here a 200 mbar channel: resolution 1.2 Pa, stability 1 Pa RMS, tau 10 ms for the
-  regulator and the gas line, all ASSUMED class values).
+  noise, here a 200 mbar channel: resolution 1.2 Pa, stability 1 Pa RMS, tau 10 ms, all
+  ASSUMED class values), then a pneumatic low-pass in the control line (a restrictor into a
+  buffer volume, tau_line = R_line C_gas; ``line_time_constant``, 0 = none):
+      d p_c / dt = (p_reg - p_c) / tau_line,
+  stepped exactly for the regulator pressure held over the step.  A bare gas line is far
+  faster (0.5 m of 0.5 mm tubing: R C ~ 0.6 ms), so the low-pass is a design element.
+* Why the line needs it: the swept flow is a zero of the plant.  Closing the membrane by
+  dw changes the outlet's flow by the gap's static effect (dq/dh) dw and sweeps A_m dw/dt
+  into the same chamber node, so x_s per control pressure is G_0 (1 + s T_z) / (1 + s tau)
+  with T_z = A_m (dx_s/dq_d) / (dx_s/dw) (both static slopes of the chip network; 64 ms
+  at 0.5 uL/min, 32 ms at 1.0: T_z ~ 1/q, the gap's effect grows with the flow through it).
+  With the regulator's 10 ms alone the plant's gain rises T_z / tau = 6x above ~3 Hz, and a
+  controller designed on G_0 is thrown by every command step.  ``line_time_constant: auto``
+  (:func:`match_control_line`, a setup hook) sets tau_line = T_z at the geometric mean of the
+  first and last hold levels' flows: the line's pole cancels the zero there and the plant is
+  G_0 / (1 + s tau_reg), the regulator's lag the controller's ``tau_valve`` models; at the
+  ends of the levels the residual is (1 + s T_z) / (1 + s tau_line), T_z / tau_line ~ 0.6-1.6.
 * Two-way: the membrane sweeps q_displaced = A_m dw_m/dt (A_m = a W_f, > 0 closing) into the
   flow chamber, and the chamber pressure p_ch pushes back: the membrane is a node compliance
   C_m = A_m c_w.  With the chamber's driving-point resistance R_ch (chip.R_chamber_*) the
@@ -42,6 +57,7 @@ from __future__ import annotations
 import math
 
 from cosim.component import Component, ParameterError, Status
+from cosim.errors import ScenarioError
 from cosim.variables import input, output, parameter
 
 from components.valve.pressure_regulator import PressureRegulator
@@ -62,7 +78,9 @@ class PneumaticValve(Component):
         parameter("command_full_scale", "V", 10.0, "set-point command at full scale (a unit choice for a "
                   "digitally set regulator)", min=1e-3, max=100.0),
         parameter("resolution", "Pa", 1.2, "control regulator set-point step (0.006 % FS, assumed)", min=0.0, max=1e5),
-        parameter("time_constant", "s", 10e-3, "regulator + gas line lag (assumed)", min=1e-6, max=10.0),
+        parameter("time_constant", "s", 10e-3, "regulator lag (assumed)", min=1e-6, max=10.0),
+        parameter("line_time_constant", "s", 0.0, "control line low-pass R_line C_gas (0 = none; the assembly's "
+                  "auto: matched to the swept-flow zero)", min=0.0, max=10.0),
         parameter("noise_rms", "Pa", 1.0, "control pressure fluctuation (0.005 % FS, assumed)", min=0.0, max=1e5),
         parameter("update_rate", "Hz", 1000.0, "regulator update rate", min=1.0, max=1e7),
         parameter("seed", "1", 0, "seed of the regulator noise", type="integer", min=0, max=4294967295),
@@ -78,7 +96,7 @@ class PneumaticValve(Component):
         input("R_chamber", "Pa*s/m^3", 0.0, "chamber driving-point resistance (chip.R_chamber_*; 0 = explicit)"),
         output("gap", "m", 30e-6, "flow duct height h = max(h_0 - w_m, h_min)"),
         output("q_displaced", "m^3/s", 0.0, "flow the membrane sweeps into the chamber, A_m dw_m/dt"),
-        output("control_pressure", "Pa", 0.0, "control channel pressure p_c"),
+        output("control_pressure", "Pa", 0.0, "control channel pressure p_c (after the line)"),
         output("deflection", "m", 0.0, "mean membrane deflection w_m"),
     )
 
@@ -97,9 +115,10 @@ class PneumaticValve(Component):
             time_constant=p.time_constant, noise_rms=0.0 if ideal else p.noise_rms,
             update_rate=p.update_rate, seed=p.seed)
         self.w = 0.0
+        self.p_line = 0.0
         if math.isfinite(p.initial_command):
             p0 = self.supply.set_point(p.initial_command)
-            self.supply.pressure = self.supply.setpoint = p0
+            self.supply.pressure = self.supply.setpoint = self.p_line = p0
             self.w = self._deflection(p0 - p.initial_p_gauge)
         self._q_mean = 0.0
 
@@ -113,11 +132,14 @@ class PneumaticValve(Component):
         u = self.input_at(dt)
         if self.p.fidelity == "quasi_static":
             p_c = self.supply.set_point(float(u[0]))
-            self.supply.pressure = self.supply.setpoint = p_c
+            self.supply.pressure = self.supply.setpoint = self.p_line = p_c
         else:
             self.supply.set_inputs({"command": float(self.u[0])}, {"command": float(self.du[0])})
             self.supply.do_step(t, dt)
-            p_c = self._p_control()
+            p_reg = self.supply.pressure + self.supply.noise
+            tau = self.p.line_time_constant
+            self.p_line = p_reg if tau <= 0 else p_reg + (self.p_line - p_reg) * math.exp(-dt / tau)
+            p_c = self.p_line
         R = float(u[2]) if math.isfinite(u[2]) and u[2] > 0 else 0.0
         p_g = float(u[1])
         k = self.c_w * R * self.area / dt
@@ -128,13 +150,59 @@ class PneumaticValve(Component):
         self._q_mean = self.area * (w1 - w0) / dt
         return Status.OK
 
-    def _p_control(self) -> float:
-        return self.supply.pressure + self.supply.noise
-
     def _update_outputs(self):
         p = self.p
         gap = max(p.channel_depth - self.w, p.gap_min)
-        self.y[:] = [gap, self._q_mean, self._p_control(), self.w]
+        self.y[:] = [gap, self._q_mean, self.p_line, self.w]
+
+
+def swept_flow_zero(raw: dict, q_main: float) -> float:
+    """T_z = A_m (dx_s/dq_d) / (dx_s/dw) at main flow ``q_main`` [s] (module docstring): the
+    chip's static slopes by central differences about both gaps at ``parameters.valve_gap``
+    (the left side; the cross slot is mirror symmetric), its exact 100 s step settling them."""
+    from components.control.commissioning import si_value
+    from cosim.scenario import given_parameters
+
+    gap = si_value((raw.get("parameters") or {}).get("valve_gap"), "m", "parameters.valve_gap")
+    ccls, cp = given_parameters(raw, "chip")
+    vspec = raw["components"]["valve_left"]
+    given = {k: v for k, v in (vspec.get("parameters") or {}).items() if v != "auto"}
+    vcls, vp = given_parameters({"components": {"valve_left": {**vspec, "parameters": given}}}, "valve_left")
+    area = vcls("valve_left", **vp).area
+
+    def xs(gap_left, q_d):
+        chip = ccls("chip", **cp)
+        chip.set_inputs(dict(q_main=q_main, q_cell=0.0, gap_left=gap_left, gap_right=gap, q_displaced_left=q_d))
+        chip.do_step(0.0, 100.0)
+        return chip.get_outputs()["x_stagnation"]
+    dq, dh = 1e-3 * q_main, 1e-3 * gap
+    per_flow = (xs(gap, dq) - xs(gap, -dq)) / (2 * dq)
+    per_closing = -(xs(gap + dh, 0.0) - xs(gap - dh, 0.0)) / (2 * dh)
+    return area * per_flow / per_closing
+
+
+def match_control_line(raw: dict) -> dict:
+    """Setup hook: each pneumatic valve's ``line_time_constant: auto`` becomes T_z at the
+    geometric mean of the first and last hold levels' main flows (module docstring)."""
+    from components.control.commissioning import controller_parameters
+    from components.control.supervisor import parse_levels
+
+    comps = raw.get("components") or {}
+    names = [n for n in ("valve_left", "valve_right")
+             if ((comps.get(n) or {}).get("parameters") or {}).get("line_time_constant") == "auto"]
+    if not names:
+        return raw
+    if "controller" not in comps:
+        raise ScenarioError(f"components.{names[0]}.parameters.line_time_constant", "auto",
+                            "needs a controller (its hold levels set the flow it is matched at)")
+    ctrl = controller_parameters(raw)
+    qs = [q * ctrl["level_scale"] for q, _ in parse_levels(ctrl["levels"])]
+    q = math.sqrt(qs[0] * qs[-1])
+    tau = swept_flow_zero(raw, q)
+    for n in names:
+        comps[n]["parameters"]["line_time_constant"] = f"{tau:.6g} s"
+    raw.setdefault("derived", {})["control_line"] = {"q_main_m3_per_s": f"{q:.6g}", "T_z_s": f"{tau:.6g}"}
+    return raw
 
 
 def _pneumatic_assembly() -> dict:
@@ -145,7 +213,9 @@ def _pneumatic_assembly() -> dict:
     class are set digitally (USB), so the controller's command is a set-point unit, scaled
     20 kPa per 0.4 V: the controller then sees a plant gain of the voice coil's order (-185
     against -188 um/V) and its tuning, made in volts for that gain, applies unchanged; the
-    least step is the regulator's own 1.2 Pa (no DAC in this path)."""
+    least step is the regulator's own 1.2 Pa (no DAC in this path).  The control lines'
+    low-pass is matched to the swept-flow zero at setup (``match_control_line``), so the
+    controller's ``tau_valve`` is the regulator's 10 ms."""
     import copy
 
     from components.device import STRETCHER
@@ -159,8 +229,11 @@ def _pneumatic_assembly() -> dict:
     for side in ("left", "right"):
         asm["components"][f"valve_{side}"] = {
             "type": "components.valve.pneumatic_valve:PneumaticValve",
-            "parameters": {"command_full_scale": "0.4 V", "initial_command": "auto", "initial_p_gauge": "auto", "seed": 21 if side == "left" else 22}}
+            "parameters": {"command_full_scale": "0.4 V", "line_time_constant": "auto", "initial_command": "auto",
+                           "initial_p_gauge": "auto", "seed": 21 if side == "left" else 22}}
     ctrl.update({"command_min": "0 V", "command_max": "0.4 V", "tau_valve": "10 ms"})
+    asm["setup"] = ["components.device:check_consistency", "components.valve.pneumatic_valve:match_control_line",
+                    "components.control.commissioning:commission"]
     ctrl.pop("plant_gain_schedule", None)     # G(e) is linearised for the voice-coil valve only
     return asm
 
