@@ -2,16 +2,18 @@ name: hold_and_ramp_dual
 description: >
   hold_and_ramp with the linear dual valve of fig. 5.27 (components.valve.valves:DualValve: one
   actuator, two membranes, gap_left = h_c + x, gap_right = h_c - x) instead of the two
-  membrane valves, for issue 8's valve_linearity comparison under the same tuned PID.
-  Same sized voice coil + guide spring and 16-bit DAC as hold_and_ramp.yaml; the centre gap
-  is 30 um (the prototype's bias gap, so the operating point and strain rate are the
-  same).  The controller drives it through its command_differential output
-  (dual_bias + delta); dual_bias (the command that centres the stagnation point) and
-  G = d xs / d command are commissioned at setup (components.control.commissioning).
-  The 0.5 % coil mismatch of the prototype has no counterpart (one coil); the release
-  offset is the same.
+  membrane valves.  The coil and drive are the two-way sized ones of hold_and_ramp.yaml
+  (A12-17 class re-wound: 0.2946 N/A, 4 ohm, 3.5 g, 0.0341 V/V, no guide spring; cosim
+  size-actuator --spec scenarios/size_actuator_dual.yaml judges them for the dual valve): the
+  bench coil and 2118 N/m guide spring this file had (0.46 N per command volt) throw x_s 34 um
+  within 1 ms per 1 mV step against the 0.43 um of their static gain, and the cell was never
+  captured.  Centre gap 30 um (the bias gap, same operating point); no bias force (the
+  mirror-symmetric chambers cancel at x = 0).  The controller drives it through its
+  command_differential output (dual_bias + delta); dual_bias and G = d xs / d command are
+  commissioned at setup (components.control.commissioning).  LQG law, tuning, capture and
+  levels as the other valve alternatives (hold_and_ramp_current_drive.yaml).
 assembly: components.device:STRETCHER
-duration: 12 s
+duration: 13 s
 seed: 0
 master: {type: gauss_seidel, step: 1 ms, extrapolation: 0}
 components:
@@ -19,9 +21,9 @@ components:
   valve_right: null
   valve:
     type: components.valve.valves:DualValve
-    parameters: {actuator: A12-17-000A, force_constant: 2.912 N/A, resistance: 4 ohm,
-                 inductance: 0.4 mH, moving_mass: 13.01 g, amplifier_gain: 0.6322,
-                 guide_spring: 2118 N/m, gap_centre: 30 um, viscosity: "${viscosity}"}
+    parameters: {actuator: A12-17-000A, force_constant: 0.2946 N/A, resistance: 4 ohm,
+                 inductance: 0.4 mH, moving_mass: 3.5 g, amplifier_gain: 0.0341,
+                 gap_centre: 30 um, viscosity: "${viscosity}"}
   transport:
     # neutrally buoyant (density-matched buffer): sedimentation, on by default, is studied in classify
     parameters: {x0: 1 um, settling_velocity: 0 m/s}
@@ -29,23 +31,27 @@ components:
     parameters: {camera: bench_60fps, fidelity: render, seed: 2, roi_width: 256, roi_height: 240}
   controller:
     parameters:
-      law: pid
+      law: lqg
       tuning: scenarios/tuned/hold_and_ramp.yaml
+      capture_eT: 0.3
+      q_cell_inject: 0.3 uL/min
       bias_command: 0 V
       command_min: -1 V
       command_max: 1 V
       dual_bias: auto
-      # G(e) and the valve lag are linearised for two membrane valves only: one G, the lags it ran with
+      # G(e) and the valve lag are linearised for two membrane valves only: one G; the lag of
+      # the two-valve sized coil (its step response is flat from 1 ms: x_s 0.1878 um per mV
+      # at 1 ms and at 0.5 s, static G 0.1896 um/mV)
       plant_gain_schedule: []
-      tau_valve: 3 ms
-      tau_hydraulic: 1 ms
+      tau_valve: 0.1 ms
+      tau_hydraulic: 0 s
       command_max_dual: 0.1 V
       levels:
         - {q: 0.5 uL/min, hold: 1.5 s}
         - {q: 0.75 uL/min, hold: 1.5 s}
         - {q: 1.0 uL/min, hold: 1.5 s}
-        - {q: 1.5 uL/min, hold: 1.5 s}
-        - {q: 2.0 uL/min, hold: 1.5 s}
+        - {q: 1.15 uL/min, hold: 1.5 s}
+        - {q: 1.3 uL/min, hold: 1.5 s}
 connections:
   - [controller.command_differential, valve.command]
   - [chip.p_chamber_left, valve.p_gauge_left]          # two-way valve-fluid interface

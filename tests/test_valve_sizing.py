@@ -126,3 +126,43 @@ def test_cli_writes_report(tmp_path, capsys):
     assert summary["nlp_spring"]["converged"]
     assert all(v <= 1e-6 for v in summary["nlp_spring"]["constraints"].values())
     assert "15 fps" in out
+
+
+@pytest.mark.slow
+def test_dual_spec_x_s_per_lsb_is_the_dual_valves_step_response(setup):
+    """The dual-valve spec's x_s per DAC step (one force step split over two chambers, on the
+    10 Hz plateau of the two-valve plant) against a time-domain run of the commissioned
+    hold_and_ramp_dual device (chip + DualValve exchanged at 0.1 ms): x_s 2 ms after a 1 mV
+    step, per LSB, to 3 %; and the dual's centre needs no holding force."""
+    from components.control.commissioning import controller_parameters, operating_flow
+    from components.valve.plant_response import TWO_WAY_SIZED_VALVE as tw
+    from cosim.scenario import given_parameters, read_scenario
+    _, k_mem, area, dv, _, ref, cat = setup
+    spec = dataclasses.replace(vs.Spec(), dual=True)
+    plant = vs.two_way_plant(spec)
+    coil = dataclasses.replace(cat["A12-17-000A"], force_constant=tw["force_constant"], resistance=tw["resistance"],
+                               inductance=tw["inductance"], moving_mass=tw["moving_mass"])
+    g, info = vs.evaluate_catalogue(coil, spec, k_mem, area, dv, ref, plant, G=tw["amplifier_gain"])
+    assert info["F_hold"] == 0.0 and "holding force <= continuous" not in g
+
+    _, raw = read_scenario("scenarios/hold_and_ramp_dual.yaml")
+    q = operating_flow(controller_parameters(raw))
+    ccls, cp = given_parameters(raw, "chip")
+    chip = ccls("chip", **cp)
+    vcls, vp = given_parameters(raw, "valve")
+    assert vp["force_constant"] == tw["force_constant"] and vp["amplifier_gain"] == tw["amplifier_gain"]
+    v = vcls("valve", **{**vp, "ideal_dac": True, "dac_update_rate": 0.0})
+    chip.set_inputs(dict(q_main=q, q_cell=0.0, gap_left=v.get_output("gap_left"), gap_right=v.get_output("gap_right")))
+    chip.do_step(0.0, 100.0)
+    dt, step = 1e-4, 1e-3
+    for k in range(20):
+        co = chip.get_outputs()
+        v.set_inputs(dict(command=step, p_gauge_left=co["p_chamber_left"], p_gauge_right=co["p_chamber_right"],
+                          R_chamber_left=co["R_chamber_left"], R_chamber_right=co["R_chamber_right"]))
+        v.do_step(v.t, dt)
+        vo = v.get_outputs()
+        chip.set_inputs(dict(q_main=q, q_cell=0.0, gap_left=vo["gap_left"], gap_right=vo["gap_right"],
+                             q_displaced_left=vo["q_displaced_left"], q_displaced_right=vo["q_displaced_right"]))
+        chip.do_step(chip.t, dt)
+    per_lsb = abs(chip.get_output("x_stagnation")) / step * dv.lsb
+    assert per_lsb == pytest.approx(info["dxs_lsb"], rel=0.03)

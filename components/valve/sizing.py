@@ -83,6 +83,7 @@ class Spec:
     dx_per_lsb_max: float = 0.5e-6    # m per LSB (one-way criterion, two_way: false)
     two_way: bool = True              # judge by chamber pressure per LSB (the valve pushes fluid)
     dxs_per_lsb_max: float = 0.1e-6   # m of stagnation point per LSB at the cell (sigma_meas 0.3 um / 3)
+    dual: bool = False                # the linear dual valve of fig. 5.27 (one coil, two membranes)
     gap_operating: float = 30e-6      # m, the hold_and_ramp bias gap (100 um chip, 0.5 uL/min)
     payload_mass: float = 2.5e-3      # kg: tip, screws, nipple (0.01 kg - LA08 coil)
     damping_ratio: float = 0.05
@@ -209,31 +210,48 @@ def _two_way_terms(Kf, R, m_c, G, k_s, spec, k_mem, area, drive, ref, ops, Rth, 
       c_fluid v ~ 10 N: a valve that pushes fluid must not be cycled);
     * the full DAC range still closes the valve against p_gauge_max; amplifier limits.
     Objective (solve_nlp): the smallest coil mass, plus the holding power R_hot (F_hold / K_f)^2.
+
+    Dual valve (``spec.dual``, fig. 5.27; components.valve.valves:DualValve): one coil carries
+    both membranes, x opens one gap as it closes the other, so k = 2 k_mem + k_s, both
+    chambers damp it (c_fluid doubled), the moving mass carries two tips (payload doubled,
+    ASSUMED), the centre needs no force (mirror-symmetric chambers: F_hold = 0), closing one
+    side takes k (h_op - h_min) + p_max A_p from the centre, and a force step splits over the
+    two chambers, +-dF / (2 A_p) each, moving x_s by 2 (dF / 2 A_p) dxs/dp: per LSB the same x_s
+    as one LSB on one of two valves.  ``dp_lsb`` is then per chamber and the resolution
+    constraint is on x_s per LSB.
     """
     sqrt = ops.sqrt
-    m = m_c + spec.payload_mass if m is None else m
-    k = k_mem + k_s
+    n_mem = 2 if spec.dual else 1
+    m = m_c + n_mem * spec.payload_mass if m is None else m + (n_mem - 1) * spec.payload_mass
+    k = n_mem * k_mem + k_s
     R_hot = R * (1 + ref["tol"]) * (1 + ALPHA_CU * (ref["T_max"] - T_REF))
     Rth = ref["Rth_ref"] * ref["m_ref"] / m_c if Rth is None else Rth
     I_cont = sqrt((ref["T_max"] - spec.ambient) / (Rth * R_hot))
     F_cont = Kf * I_cont
-    F_static = k * spec.stroke + spec.p_gauge_max * area
-    F_hold = k * (spec.gap_open - spec.gap_operating) + spec.p_gauge_operating * area
+    if spec.dual:
+        F_static = k * (spec.gap_operating - spec.gap_min) + spec.p_gauge_max * area
+        F_hold = 0.0
+    else:
+        F_static = k * spec.stroke + spec.p_gauge_max * area
+        F_hold = k * (spec.gap_open - spec.gap_operating) + spec.p_gauge_operating * area
     V_full = G * drive.v_max
-    dp_lsb = G * drive.lsb * Kf / (R * area)
-    w_hi = plant["c_fluid"] / m
+    dp_lsb = G * drive.lsb * Kf / (n_mem * R * area)
+    dxs_lsb = n_mem * dp_lsb * plant["dxs_per_pa"]
+    w_hi = n_mem * plant["c_fluid"] / m
     g = {
         "stroke (full DAC closes)": 1 - (V_full * Kf / R_hot) / F_static,
         "static force <= continuous": F_static / F_cont - 1,
         "holding force <= continuous": F_hold / F_cont - 1,
         "displacement-flow bandwidth": 1 - w_hi / (TWO_PI * spec.f_req),
         "electrical bandwidth": spec.tau_e * TWO_PI * spec.f_req - 1,
-        "chamber pressure per LSB": dp_lsb / plant["dp_lsb_max"] - 1,
+        "chamber pressure per LSB": dxs_lsb / spec.dxs_per_lsb_max - 1,
         "voltage limit": V_full / spec.v_amp_max - 1,
         "current limit": V_full / R / spec.i_amp_max - 1,
     }
+    if spec.dual:
+        del g["holding force <= continuous"]        # nothing to hold at the centre
     info = dict(m=m, k=k, R_hot=R_hot, I_cont=I_cont, F_cont=F_cont, F_static=F_static, F_hold=F_hold,
-                dp_lsb=dp_lsb, dxs_lsb=dp_lsb * plant["dxs_per_pa"], f_hi=w_hi / TWO_PI,
+                dp_lsb=dp_lsb, dxs_lsb=dxs_lsb, f_hi=w_hi / TWO_PI,
                 P_rms=R_hot * (F_hold / Kf) ** 2, dx_lsb=G * drive.lsb * Kf / (R * k))
     return g, info
 
@@ -413,7 +431,8 @@ def run(args) -> int:
         spec.p_gauge_operating = plant["p_operating"]
     lines = []
     P = lines.append
-    P("size-actuator: voice-coil sizing for the cross-slot membrane valve")
+    P("size-actuator: voice-coil sizing for the cross-slot membrane valve"
+      + (" (the linear DUAL valve of fig. 5.27: one coil, two membranes)" if spec.dual else ""))
     P("=" * 72)
     P(f"membrane: k_mem = {k_mem:.4g} N/m (eq. 4.4-4.8, l = {mem.span*1e3:g} mm, b = {mem.width*1e3:g} mm,"
       f" tip {mem.tip*1e3:g} mm); F(200 um) = {k_mem*200e-6*1e3:.3g} mN (thesis 3.3 mN)")
@@ -474,7 +493,7 @@ def run(args) -> int:
             "constraints": g, "passes": not failed, "info": info})
     if plant is not None:
         from dataclasses import replace as _replace
-        from components.valve.plant_response import SIZED_VALVE as sv
+        from components.valve.plant_response import SIZED_VALVE as sv, TWO_WAY_SIZED_VALVE
         sized = _replace(cat["A12-17-000A"], name="sized (hold_and_ramp)", force_constant=sv["force_constant"],
                          resistance=sv["resistance"], inductance=sv["inductance"], moving_mass=sv["moving_mass"])
         g, info = evaluate_catalogue(sized, spec, k_mem, area, drive_v, ref, plant, k_s=sv["guide_spring"],
@@ -485,6 +504,17 @@ def run(args) -> int:
         P(f"    constraints: FAIL {failed}  -> {'passes' if not failed else 'does not pass'}")
         P("    " + _info_line(info))
         summary["actuators"][sized.name] = {"constraints": g, "passes": not failed, "info": info}
+        tw = TWO_WAY_SIZED_VALVE
+        coil = _replace(cat["A12-17-000A"], name="two-way sized (hold_and_ramp, hold_and_ramp_dual)",
+                        force_constant=tw["force_constant"], resistance=tw["resistance"],
+                        inductance=tw["inductance"], moving_mass=tw["moving_mass"])
+        g, info = evaluate_catalogue(coil, spec, k_mem, area, drive_v, ref, plant, G=tw["amplifier_gain"])
+        failed = [k for k, v in g.items() if v > 1e-9]
+        P(f"{coil.name}: K_f {coil.force_constant:g} N/A, R {coil.resistance:g} ohm, G {tw['amplifier_gain']:g} V/V,"
+          f" m {coil.moving_mass*1e3:.3g} g, no guide spring")
+        P(f"    constraints: FAIL {failed}  -> {'passes' if not failed else 'does not pass'}")
+        P("    " + _info_line(info))
+        summary["actuators"][coil.name] = {"constraints": g, "passes": not failed, "info": info}
         summary["two_way_plant"] = plant
     P("")
     P("NLP (CasADi/IPOPT): " + ("smallest coil (+ holding power)" if plant is not None else "minimise RMS coil power")
