@@ -1,10 +1,11 @@
 """The LQG schedule between its rows: what the controller runs at an e between two tuned rows.
 
-The controller interpolates (u_ref, q_bias, q_position) in log e.  Two rows tuned on
-different branches (the two-way plant's 21.4 and 34.8 1/s rows of the issue-16 tuning)
-interpolate at 25.1 1/s to a loop that the true gain 0.7 x the model's destabilises, while
-each row alone is robust: the tuner must check and refine between rows.  The radius comes
-from the closed loop's eigenvalues (plant, filter and predictor law as one linear map).
+The controller applies (u_ref, q_bias, q_position) as ``schedule_row_at`` gives them:
+log-interpolated between rows of one design branch, the nearer row between rows of
+different branches.  Two rows tuned on different branches (the two-way plant's 21.4 and
+34.8 1/s rows of the issue-16 tuning) interpolate at 25.1 1/s to a loop that the true gain
+0.7 x the model's destabilises, while each row alone is robust.  The radius comes from the
+closed loop's eigenvalues (plant, filter and predictor law as one linear map).
 """
 import math
 from pathlib import Path
@@ -29,34 +30,53 @@ def _at(e, rows=G_ROWS):
     return DESIGN.with_(strain_rate=e, plant_gain=gain_schedule(rows, -1.87e-4)(e))
 
 
-def test_the_schedule_interpolates_in_log_e_and_clamps():
-    u, qb, qp = schedule_row_at(ROWS, math.sqrt(21.3782 * 34.7528))
-    assert math.isclose(u, math.sqrt(0.0010909 * 0.057573), rel_tol=1e-9)
-    assert math.isclose(qp, math.sqrt(1.0005e-12 * 1e-4), rel_tol=1e-9)
+SAME_BRANCH = [dict(strain_rate=10.1463, u_ref=0.00015789, q_bias=2.762e-05, q_position=4.4175e-06),
+               dict(strain_rate=16.494, u_ref=0.00021925, q_bias=2.4582e-05, q_position=6.3316e-06)]
+
+
+def _log_interpolated(rows, e):
+    """The three parameters linear in log e between the two rows (independent of the code)."""
+    lo, hi = rows
+    s = math.log(e / lo["strain_rate"]) / math.log(hi["strain_rate"] / lo["strain_rate"])
+    return tuple(lo[k] ** (1 - s) * hi[k] ** s for k in ("u_ref", "q_bias", "q_position"))
+
+
+def test_rows_of_one_branch_interpolate_in_log_e_and_the_ends_clamp():
+    e = 13.0
+    for got, want in zip(schedule_row_at(SAME_BRANCH, e), _log_interpolated(SAME_BRANCH, e)):
+        assert math.isclose(got, want, rel_tol=1e-9)
     for got, want in zip(schedule_row_at(ROWS, 5.0) + schedule_row_at(ROWS, 100.0)[:1],
                          (0.0010909, 1.2005e-11, 1.0005e-12, 0.057573)):
         assert math.isclose(got, want, rel_tol=1e-12)
 
 
-def test_two_robust_rows_interpolate_to_a_loop_the_low_gain_case_destabilises():
+def test_rows_of_different_branches_switch_at_the_log_midpoint():
+    mid = math.sqrt(21.3782 * 34.7528)
+    lower = tuple(ROWS[0][k] for k in ("u_ref", "q_bias", "q_position"))
+    upper = tuple(ROWS[1][k] for k in ("u_ref", "q_bias", "q_position"))
+    assert schedule_row_at(ROWS, mid * 0.999) == lower
+    assert schedule_row_at(ROWS, mid * 1.001) == upper
+
+
+def test_two_robust_rows_of_different_branches_are_not_interpolated_into_an_unstable_loop():
     for row in ROWS:                      # each row at its own e: stable for every gain factor
         assert max(interpolated_radius(_at(row["strain_rate"]), ROWS, f) for f in GAIN_FACTORS) < 1.0
     between = _at(25.1)
-    assert interpolated_radius(between, ROWS, 1.0) < 1.0
-    assert interpolated_radius(between, ROWS, 0.7) > 1.0
+    # interpolated, the 0.7 case is unstable there (the defect) ...
+    u_ref, q_bias, q_position = _log_interpolated(ROWS, 25.1)
+    interpolated = [dict(strain_rate=25.1, u_ref=u_ref, q_bias=q_bias, q_position=q_position)]
+    assert interpolated_radius(between, interpolated, 0.7) > 1.0
+    # ... the nearer row (the lower one) is stable for every gain factor
+    assert max(interpolated_radius(between, ROWS, f) for f in GAIN_FACTORS) < 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the committed schedule's rows at 21.03 and 23.75 1/s are on "
-                   "different design branches (u_ref 0.00024 vs 0.043 V); their midpoint 22.35 1/s is unstable for the "
-                   "design factor 0.6 (radius 1.026; stable for 0.7-1.3, 0.9825), and midpoint refinement does not "
-                   "converge across a branch switch (23.57/23.75 1/s still 1.031): no interpolation across branches "
-                   "is the fix (scenarios/results/envelope.md)")
 def test_the_committed_schedule_is_stable_for_every_gain_factor_between_its_rows():
     tun = yaml.safe_load((ROOT / "scenarios/tuned/hold_and_ramp.yaml").read_text())
     rows = sorted(tun["controller"]["lqg_schedule"], key=lambda r: r["strain_rate"])
     g = gain_schedule(tun["plant_gain_schedule"], tun["design"]["plant_gain"])
     for lo, hi in zip(rows[:-1], rows[1:]):
-        e = math.sqrt(lo["strain_rate"] * hi["strain_rate"])
-        d = DESIGN.with_(strain_rate=e, plant_gain=g(e))
-        worst = max(interpolated_radius(d, rows, f) for f in tun["gain_factors"])
-        assert worst < 1.0, f"e = {e:.2f} 1/s: worst radius {worst:.4f}"
+        for s in (0.25, 0.5 - 1e-6, 0.5 + 1e-6, 0.75):   # both sides of a switch at the midpoint
+            e = lo["strain_rate"] ** (1 - s) * hi["strain_rate"] ** s
+            d = DESIGN.with_(strain_rate=e, plant_gain=g(e))
+            worst = max(interpolated_radius(d, rows, f) for f in tun["gain_factors"])
+            assert worst < 1.0, f"e = {e:.2f} 1/s: worst radius {worst:.4f}"

@@ -443,14 +443,40 @@ def _at(design: PlantDesign, gain_at):
     return lambda e: design.with_(strain_rate=float(e), plant_gain=G(float(e)))
 
 
+BRANCH_JUMP = 1.0      # decades: adjacent schedule rows further apart in any parameter are other branches
+_KEYS = ("u_ref", "q_bias", "q_position")
+
+
+def _same_branch(lo: dict, hi: dict) -> bool:
+    return all(abs(math.log10(float(hi[k]) / float(lo[k]))) <= BRANCH_JUMP for k in _KEYS)
+
+
 def schedule_row_at(rows, e: float) -> tuple[float, float, float]:
-    """(u_ref, q_bias, q_position) of an ``lqg_schedule`` at e: each linear in log e between
-    its rows, clamped at the ends (what the controller applies at e)."""
+    """(u_ref, q_bias, q_position) of an ``lqg_schedule`` at e (what the controller applies).
+
+    Between two rows of one design branch each is linear in log e; between rows of
+    different branches (a parameter differs by more than ``BRANCH_JUMP`` decades: the
+    continuation in e restarted) the nearer row in log e, the lower one below the
+    log-midpoint.  Interpolating across branches gives designs neither row is: the two-way
+    plant's rows at 21.03 and 23.75 1/s (u_ref 0.00024 vs 0.043 V) interpolate at 22.35 1/s
+    to a loop unstable for the gain factor 0.6 (radius 1.026), where either row alone is
+    stable (0.987, 0.981).  Clamped at the ends.
+    """
     rows = sorted(rows, key=lambda r: float(r["strain_rate"]))
     le = [math.log(float(r["strain_rate"])) for r in rows]
     x = math.log(max(e, 1e-9))
-    return tuple(math.exp(float(np.interp(x, le, [math.log(float(r[k])) for r in rows])))
-                 for k in ("u_ref", "q_bias", "q_position"))
+    i = int(np.clip(np.searchsorted(le, x, side="right") - 1, 0, max(len(rows) - 2, 0)))
+    if len(rows) > 1 and le[i] < x < le[i + 1] and not _same_branch(rows[i], rows[i + 1]):
+        row = rows[i] if x < 0.5 * (le[i] + le[i + 1]) else rows[i + 1]
+        return tuple(float(row[k]) for k in _KEYS)
+    return tuple(math.exp(float(np.interp(x, le, [math.log(float(r[k])) for r in rows]))) for k in _KEYS)
+
+
+def check_points(lo: dict, hi: dict) -> list[float]:
+    """Where the controller's design between two schedule rows is checked: the log-midpoint,
+    and for rows of different branches each row there (just below and above it)."""
+    e_mid = math.sqrt(float(lo["strain_rate"]) * float(hi["strain_rate"]))
+    return [e_mid] if _same_branch(lo, hi) else [e_mid * (1 - 1e-9), e_mid * (1 + 1e-9)]
 
 
 def interpolated_radius(design: PlantDesign, rows, gain_factor: float) -> float:
@@ -493,14 +519,13 @@ def refine_schedule(design: PlantDesign, rows: list, delta_max: float, gain_fact
                     gain_at=None, rho: float = 0.98, depth: int = 4) -> list:
     """Rows inserted where the schedule, as the controller interpolates it, is not robust.
 
-    The controller interpolates the rows in log e (:func:`schedule_row_at`), and a design
-    between two rows of different branches need not be robust: on the two-way plant the
-    rows at 21.4 and 34.8 1/s interpolate at 25.1 1/s to a loop unstable for the gain
-    factor 0.7 (radius 1.0017, a 1.1 Hz mode; lower gain margin 0.704).  So each interval's
-    log-midpoint is checked for every gain factor and, where the interpolated loop's worst
-    radius is not below ``rho`` (the rows' own criterion), a tuned row is inserted there
+    The controller applies the rows as :func:`schedule_row_at` does (log-interpolated within
+    a branch, the nearer row across one), and a design between two rows need not be robust
+    for every gain factor though each row is at its own e.  So each interval is checked at
+    :func:`check_points` for every gain factor and, where the worst radius there is not
+    below ``rho`` (the rows' own criterion), a tuned row is inserted at its log-midpoint
     (started from the interval's lower row); the new intervals are checked again, ``depth``
-    times; a midpoint still failing then is logged.
+    times; an interval still failing then is logged.
     """
     at = _at(design, gain_at)
     rows = sorted(rows, key=lambda r: r["strain_rate"])
@@ -508,7 +533,7 @@ def refine_schedule(design: PlantDesign, rows: list, delta_max: float, gain_fact
         added = []
         for lo, hi in zip(rows[:-1], rows[1:]):
             e_mid = math.sqrt(lo["strain_rate"] * hi["strain_rate"])
-            worst = max(interpolated_radius(at(e_mid), rows, f) for f in gain_factors)
+            worst = max(interpolated_radius(at(e), rows, f) for e in check_points(lo, hi) for f in gain_factors)
             if worst < rho:
                 continue
             if level == depth:
