@@ -1,12 +1,12 @@
 """One envelope run (the overrides of `cosim envelope`) with its results kept (issue 16).
 
-Usage: python one_run.py FPS E_PER_S GAIN_FACTOR RUN_DIR [--steps N] [--capture-eT X] [--true-e]
-[key=value ...] (run from the repository root; GAIN_FACTOR = true / model plant gain; the
-other settings are `cosim envelope`'s defaults).  ``--true-e``: an isolating run, the
-controller fed the chip's true strain rate (connection chip.strain_rate ->
-controller.strain_rate, ``strain_rate_source: input``) instead of its online estimate; the
-scenario is written to RUN_DIR_true_e.yaml with that one connection added.  Prints the run's summary
-outputs as JSON.
+Usage: python one_run.py FPS E_PER_S GAIN_FACTOR RUN_DIR [--steps N] [--capture-eT X]
+[--capture-budget S] [--true-e] [key=value ...] (run from the repository root; GAIN_FACTOR =
+true / model plant gain; the other settings are `cosim envelope`'s defaults).  ``--true-e``:
+an isolating run, the controller fed the chip's true strain rate (connection
+chip.strain_rate -> controller.strain_rate, ``strain_rate_source: input``) instead of its
+online estimate; the scenario is written to RUN_DIR_true_e.yaml with that one connection
+added.  Prints the run's summary outputs as JSON.
 """
 import argparse
 import json
@@ -24,10 +24,11 @@ ap.add_argument("factor", type=float)
 ap.add_argument("run_dir")
 ap.add_argument("--steps", type=int, default=3)
 ap.add_argument("--capture-eT", type=float, default=0.3)
+ap.add_argument("--capture-budget", type=float, default=3.0)
 ap.add_argument("--true-e", action="store_true")
 ap.add_argument("set", nargs="*")
 a = ap.parse_args()
-args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=a.capture_eT, capture_budget=3.0,
+args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=a.capture_eT, capture_budget=a.capture_budget,
                           hold=5.0, camera="render", junction_distance="1.5 mm")
 scenario = "scenarios/hold_and_ramp.yaml"
 if a.true_e:
