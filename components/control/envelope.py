@@ -267,7 +267,8 @@ def plot(result: dict, path: Path) -> None:
     for i, law in enumerate(laws):
         xs = [f for f in fps if law in result["fps"][f"{f:g}"]["laws"]]
         rows = [result["fps"][f"{f:g}"]["laws"][law] for f in xs]
-        line, = ax.plot(xs, [r["e_max_per_s"] for r in rows], "os"[i % 2] + "-",
+        # e_max None: not measured with every gain case (a merge of nominal-gain rounds)
+        line, = ax.plot(xs, [r["e_max_per_s"] or np.nan for r in rows], "os"[i % 2] + "-",
                         label=f"{law}: held {result['hold_s']:g} s in every gain case")
         # larger and drawn on top: where it equals e_max it rings the filled marker
         ax.plot(xs, [nominal_max(r["points"], result["steps"]) for r in rows], "os"[i % 2], mfc="none", ms=13,

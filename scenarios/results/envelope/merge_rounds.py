@@ -2,8 +2,11 @@
 
 Each round is a bracketed trisection (``--bracket LO,HI``) writing its own envelope.json;
 this joins their tested points and takes e_max = the highest point held in every gain case
-with no lost point below it, the bracket up to the lowest lost point above it, and the
-RMS at half the envelope from the round that ran it.  Usage (repository root):
+of the first round's ``gain_factors`` with no lost point below it, the bracket up to the
+lowest lost point above it, and the RMS at half the envelope from the first round that
+ran it.  A point run with fewer gain cases (``--gain-factors 1.0``: the nominal gain only)
+counts only for the nominal-gain envelope; a law with no such point has e_max null.
+Usage (repository root):
 python scenarios/results/envelope/merge_rounds.py OUT_DIR ROUND.json [ROUND.json ...]
 """
 import json
@@ -19,18 +22,19 @@ for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
     for law in sorted({law for r in rounds for law in r["fps"].get(fps, {}).get("laws", {})}):
         entries = [r["fps"][fps]["laws"][law] for r in rounds if law in r["fps"].get(fps, {}).get("laws", {})]
         points = sorted((p for e in entries for p in e["points"]), key=lambda p: p["e_per_s"])
-        lost = [p["e_per_s"] for p in points if not p["held"]]
-        held = [p for p in points if p["held"] and (not lost or p["e_per_s"] < min(lost))]
+        full = [p for p in points if set(merged["gain_factors"]) <= {c["gain_factor"] for c in p["cases"]}]
+        lost = [p["e_per_s"] for p in full if not p["held"]]
+        held = [p for p in full if p["held"] and (not lost or p["e_per_s"] < min(lost))]
         best = held[-1] if held else None
         above = [e for e in lost if best is None or e > best["e_per_s"]]
         half = next((e["rms_half_um"] for e in entries if e.get("rms_half_um") is not None), None)
-        laws[law] = dict(e_max_per_s=best["e_per_s"] if best else 0.0,
-                         bracket_per_s=[best["e_per_s"] if best else 0.0, min(above) if above else None],
+        laws[law] = dict(e_max_per_s=best["e_per_s"] if best else None,
+                         bracket_per_s=[best["e_per_s"] if best else None, min(above) if above else None],
                          e_max_nominal_gain_per_s=nominal_max(points, merged["steps"]),
                          measured_e_per_s=best["cases"][0]["highest_strain_rate_held_per_s"] if best else None,
                          rms_um=best["cases"][0]["position_error_rms_um"] if best else None,
                          rms_half_um=half, points=points)
-    top = max(laws, key=lambda k: laws[k]["e_max_per_s"])
+    top = max(laws, key=lambda k: (laws[k]["e_max_per_s"] or 0.0, laws[k]["e_max_nominal_gain_per_s"]))
     merged["fps"][fps] = dict(laws=laws, law=top, e_max_per_s=laws[top]["e_max_per_s"],
                               rms_um=laws[top]["rms_um"], rms_half_um=laws[top]["rms_half_um"])
 out.mkdir(parents=True, exist_ok=True)
