@@ -27,7 +27,7 @@ ap.add_argument("--capture-eT", type=float, default=0.3)
 ap.add_argument("--capture-budget", type=float, default=3.0)
 ap.add_argument("--true-e", action="store_true")
 ap.add_argument("set", nargs="*")
-a = ap.parse_args()
+a = ap.parse_intermixed_args()
 args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=a.capture_eT, capture_budget=a.capture_budget,
                           hold=5.0, camera="render", junction_distance="1.5 mm")
 scenario = "scenarios/hold_and_ramp.yaml"
