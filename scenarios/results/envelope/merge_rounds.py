@@ -3,9 +3,10 @@
 Each round is a bracketed trisection (``--bracket LO,HI``) writing its own envelope.json;
 this joins their tested points and takes e_max = the highest point held in every gain case
 of the first round's ``gain_factors`` with no lost point below it, the bracket up to the
-lowest lost point above it, and the RMS at half the envelope from the first round that
-ran it.  A point run with fewer gain cases (``--gain-factors 1.0``: the nominal gain only)
-counts only for the nominal-gain envelope; a law with no such point has e_max null.
+lowest lost point above it, and the RMS at half the envelope from the round whose own e_max
+it is (else the first that ran one); the theoretical bounds of every round.  A point run
+with fewer gain cases (``--gain-factors 1.0``: the nominal gain only) counts only for the
+nominal-gain envelope; a law with no such point has e_max null.
 Usage (repository root):
 python scenarios/results/envelope/merge_rounds.py OUT_DIR ROUND.json [ROUND.json ...]
 """
@@ -16,7 +17,8 @@ from pathlib import Path
 from components.control.envelope import nominal_max, plot
 
 out, rounds = Path(sys.argv[1]), [json.loads(Path(p).read_text()) for p in sys.argv[2:]]
-merged = dict(rounds[0], fps={}, rounds=sys.argv[2:])
+merged = dict(rounds[0], fps={}, rounds=sys.argv[2:],
+              bounds={k: v for r in rounds for k, v in (r.get("bounds") or {}).items()})
 for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
     laws = {}
     for law in sorted({law for r in rounds for law in r["fps"].get(fps, {}).get("laws", {})}):
@@ -27,7 +29,10 @@ for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
         held = [p for p in full if p["held"] and (not lost or p["e_per_s"] < min(lost))]
         best = held[-1] if held else None
         above = [e for e in lost if best is None or e > best["e_per_s"]]
-        half = next((e["rms_half_um"] for e in entries if e.get("rms_half_um") is not None), None)
+        # the half run of the round whose own e_max is the merged one (it ran at half of it)
+        halves = [e for e in entries if e.get("rms_half_um") is not None]
+        half = next((e["rms_half_um"] for e in halves if best and e["e_max_per_s"] == best["e_per_s"]),
+                    halves[0]["rms_half_um"] if halves else None)
         laws[law] = dict(e_max_per_s=best["e_per_s"] if best else None,
                          bracket_per_s=[best["e_per_s"] if best else None, min(above) if above else None],
                          e_max_nominal_gain_per_s=nominal_max(points, merged["steps"]),
