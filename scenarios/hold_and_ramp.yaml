@@ -33,7 +33,7 @@ components:
       capture_eT: 0.3                # capture at e T = 0.3, then ramp
       q_cell_inject: 0.3 uL/min      # the thesis's 0.6 on top of the capture flow loses the cell
                                      # before capture (COVARIANCE at 3.43 s, e = 19.8 1/s)
-      levels:                        # constant-level holds up to the 60 fps envelope (29.5 1/s)
+      levels:                        # constant-level holds below the 60 fps envelope (31.6 1/s)
         - {q: 0.5 uL/min, hold: 1.5 s}
         - {q: 0.57 uL/min, hold: 1.5 s}
         - {q: 0.64 uL/min, hold: 1.5 s}
