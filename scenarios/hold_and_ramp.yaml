@@ -11,8 +11,9 @@ description: >
   state predictor (scenarios/tuned/hold_and_ramp.yaml: weights and filter noise robust to
   true/model G 0.6-1.3: +-30 % and the two-way valve's ~10 % lower G during a hold), the strain rate estimated from the commanded flows through the chip model
   (never read from the chip), capture at e T = 0.3, then constant-level holds up to the 60 fps
-  envelope: 29.5 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's (`cosim envelope`,
-  scenarios/results/envelope.md; 33.1 1/s lost in the 0.7 case, held at the nominal gain).
+  envelope: 31.6 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's (`cosim envelope`,
+  scenarios/results/envelope.md; 36.8 1/s lost in the 0.7 case; 28.9 1/s, the top level, the
+  highest held quietly in every case).
 assembly: components.device:STRETCHER
 duration: 13 s
 seed: 0

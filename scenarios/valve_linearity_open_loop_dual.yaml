@@ -30,9 +30,11 @@ components:
   valve_right: null
   valve:
     type: components.valve.valves:DualValve
-    parameters: {actuator: A12-17-000A, force_constant: 2.912 N/A, resistance: 4 ohm,
-                 inductance: 0.4 mH, moving_mass: 13.01 g, amplifier_gain: 0.6322,
-                 guide_spring: 2118 N/m, gap_centre: 30 um}
+    # the dual valve's two-way sized coil (cosim size-actuator scenarios/size_actuator_dual.yaml),
+    # as hold_and_ramp_dual.yaml
+    parameters: {actuator: A12-17-000A, force_constant: 0.2946 N/A, resistance: 4 ohm,
+                 inductance: 0.4 mH, moving_mass: 3.5 g, amplifier_gain: 0.0341,
+                 gap_centre: 30 um}
 connections:
   - [command_left.command, valve.command]
   - [chip.p_chamber_left, valve.p_gauge_left]          # two-way valve-fluid interface
