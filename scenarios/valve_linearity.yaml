@@ -1,7 +1,7 @@
 # Study (cosim sweep scenarios/valve_linearity.yaml --out results/sweeps/valve_linearity --workers 2):
 # issue 8 part 2, the closed-loop half: the two-membrane-valve prototype (hold_and_ramp.yaml)
 # against the linear dual valve of fig. 5.27 (hold_and_ramp_dual.yaml) under the SAME tuned
-# PID schedule (scenarios/tuned/hold_and_ramp.yaml, each scenario with its own identified
+# LQG schedule (scenarios/tuned/hold_and_ramp.yaml, each scenario with its own identified
 # plant gain G), at the bench's 60 fps and at 1000 fps (Kodak SR, brightfield, 256 x 120 px
 # ROI, one-frame latency: as in camera_rate.yaml) where the camera no longer limits and the
 # valve might.  The per-point 'base' parameter (cosim sweep) swaps the scenario.  Camera
@@ -9,7 +9,7 @@
 # command, linearity over the stroke, total conductance variation) is
 # valve_linearity_open_loop_study.yaml.
 name: valve_linearity
-description: prototype vs dual valve, same tuned PID -> highest held strain rate, position error
+description: prototype vs dual valve, same tuned LQG schedule -> highest held strain rate, position error
 base: hold_and_ramp.yaml
 method: list
 set:
