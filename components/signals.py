@@ -51,7 +51,7 @@ class VoltageProfile(ContinuousComponent):
         parameter("square_amplitude", "V", 0.0, "amplitude of a superposed square wave", min=0.0, max=1000.0),
         parameter("square_frequency", "Hz", 0.0, "frequency of the square wave (0 = none)", min=0.0, max=1e6),
         parameter("square_start", "s", 0.0, "start of the square wave", min=0.0, max=1e5),
-        output("command", "V", 0.0, "v(t)"),
+        output("command", "V", 0.0, "v(t)", nominal=1e-4),
     )
     states = ()
 

@@ -30,7 +30,11 @@ class Variable:
     ``depends_on`` lists, for an output, the inputs it depends on directly (FMI
     ModelStructure); ``None`` means all inputs, ``()`` means none (state only).  ``nominal``
     (FMI ``nominal``, optional) is the variable's typical magnitude in SI: the scale of a
-    finite-difference step where the value itself is 0.
+    finite-difference step where the value itself is 0, and of an error-controlling master's
+    absolute tolerance (atol = rtol x nominal) on outputs that start from 0 at rest.
+    ``mean_over_step`` marks an output whose ``do_step`` value is its mean over the last step
+    (a pump's delivered flow, a valve's swept flow): not a point value, so a master controls
+    its integral over the step, not the value (cosim/masters/adaptive.py).
     """
 
     name: str
@@ -44,6 +48,7 @@ class Variable:
     type: str = "real"
     depends_on: tuple[str, ...] | None = ()
     nominal: float | None = None
+    mean_over_step: bool = False
 
     def bound_violation(self, value: float) -> str | None:
         """Why ``value`` (SI) lies outside the declared physical bounds, or None."""
@@ -72,6 +77,6 @@ def input(name, unit="", start=0.0, description="", min=None, max=None, type="re
 
 
 def output(name, unit="", start=0.0, description="", depends_on=(), type="real",
-           min=None, max=None) -> Variable:
+           min=None, max=None, nominal=None, mean_over_step=False) -> Variable:
     return Variable(name, Causality.OUTPUT, unit, start, description, min, max, None, type,
-                    tuple(depends_on) if depends_on is not None else None)
+                    tuple(depends_on) if depends_on is not None else None, nominal, mean_over_step)

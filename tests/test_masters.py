@@ -112,10 +112,12 @@ def test_energy_of_the_undamped_oscillator_is_conserved_by_the_monolithic_refere
     assert energy == pytest.approx(0.5 * (p1.k1 + p2.kc) * 1.0 ** 2, rel=1e-7)
 
 
-@pytest.mark.parametrize("tol", [1e-2, 1e-3])
+@pytest.mark.parametrize("tol", [1e-2, 1e-3, pytest.param(1e-4, marks=pytest.mark.slow),
+                                 pytest.param(1e-5, marks=pytest.mark.slow), pytest.param(1e-6, marks=pytest.mark.slow)])
 def test_adaptive_master_with_global_control_meets_the_tolerance_on_every_state(tol):
     """Global error of every state (x2 is an unconnected output: a chain end) <= 3 tol,
-    relative to each state's amplitude; the local control misses by x20 and more."""
+    relative to each state's amplitude, and not wasted: >= 0.1 tol (measured 0.51-0.52 at
+    1e-2 .. 1e-6); the local control misses by x20 and more.  1e-4 .. 1e-6: 10-80 s."""
     system = oscillator()
     m = MASTERS["adaptive"](system, 1e-3, 1, tolerance=tol, control="global")
     trace = []
@@ -124,7 +126,7 @@ def test_adaptive_master_with_global_control_meets_the_tolerance_on_every_state(
     X = np.array([r[1] for r in trace])
     exact = exact_solution(t)
     ratio = np.max(np.abs(X - exact) / np.max(np.abs(exact), axis=0)) / tol
-    assert ratio <= 3.0, ratio
+    assert 0.1 <= ratio <= 3.0, ratio
     local = MASTERS["adaptive"](oscillator(), 1e-3, 1, tolerance=tol, control="local")
     local.run(T_END)
     assert local.stats.steps < m.stats.steps

@@ -180,10 +180,10 @@ class SyringePump(ContinuousComponent):
                   min=1.0, max=1e6),
         parameter("compliance", "m^3/Pa", 0.0, "syringe/plunger compliance, documentation only: give it to ChipNetwork", min=0.0, max=1e-9),
         input("q_command", "m^3/s", 0.0, "commanded flow (follow mode)"),
-        output("q", "m^3/s", 0.0, "mean delivered flow over the last step"),
-        output("volume", "m^3", 0.0, "delivered volume since t = 0"),
-        output("position", "m", 0.0, "plunger travel since t = 0"),
-        output("step_frequency", "Hz", 0.0, "micro-step frequency at the commanded (mean) flow"),
+        output("q", "m^3/s", 0.0, "mean delivered flow over the last step", nominal=1e-12, mean_over_step=True),
+        output("volume", "m^3", 0.0, "delivered volume since t = 0", nominal=1e-13),
+        output("position", "m", 0.0, "plunger travel since t = 0", nominal=1e-9),
+        output("step_frequency", "Hz", 0.0, "micro-step frequency at the commanded (mean) flow", nominal=1.0),
     )
     states = ("volume_ideal",)
     _TOL = 1e-9   # a micro-step counts once V* is within 1e-9 dV of its level (round-off)

@@ -162,21 +162,21 @@ def _common_parameters():
 
 
 _ENERGY_OUTPUTS = (
-    output("energy_in", "J", 0.0, "electrical energy delivered to the coil"),
-    output("energy_resistive", "J", 0.0, "I^2 R loss"),
-    output("energy_damping", "J", 0.0, "mechanical damping + contact loss"),
-    output("work_pressure", "J", 0.0, "work done on the fluid, int A_p p v dt"),
-    output("energy_stored", "J", 0.0, "1/2 L i^2 + 1/2 m v^2 + elastic energy"),
+    output("energy_in", "J", 0.0, "electrical energy delivered to the coil", nominal=1e-10),
+    output("energy_resistive", "J", 0.0, "I^2 R loss", nominal=1e-10),
+    output("energy_damping", "J", 0.0, "mechanical damping + contact loss", nominal=1e-10),
+    output("work_pressure", "J", 0.0, "work done on the fluid, int A_p p v dt", nominal=1e-10),
+    output("energy_stored", "J", 0.0, "1/2 L i^2 + 1/2 m v^2 + elastic energy", nominal=1e-10),
 )
 _COIL_OUTPUTS = (
-    output("current", "A", 0.0, "coil current"),
-    output("position", "m", 0.0, "tip displacement (towards closing)"),
-    output("velocity", "m/s", 0.0, "tip velocity"),
-    output("force", "N", 0.0, "coil force K_f i"),
-    output("coil_voltage", "V", 0.0, "voltage across the coil"),
-    output("coil_power", "W", 0.0, "electrical power V i"),
-    output("temperature", "K", T_REF, "coil temperature"),
-    output("dac_voltage", "V", 0.0, "quantised, held DAC output"),
+    output("current", "A", 0.0, "coil current", nominal=1e-4),
+    output("position", "m", 0.0, "tip displacement (towards closing)", nominal=1e-6),
+    output("velocity", "m/s", 0.0, "tip velocity", nominal=1e-4),
+    output("force", "N", 0.0, "coil force K_f i", nominal=1e-4),
+    output("coil_voltage", "V", 0.0, "voltage across the coil", nominal=1e-4),
+    output("coil_power", "W", 0.0, "electrical power V i", nominal=1e-8),
+    output("temperature", "K", T_REF, "coil temperature", nominal=1.0),
+    output("dac_voltage", "V", 0.0, "quantised, held DAC output", nominal=1e-4),
 )
 
 
@@ -192,9 +192,9 @@ class MembraneValve(ContinuousComponent):
         input("command", "V", 0.0, "DAC input voltage"),
         input("p_gauge", "Pa", 0.0, "gauge pressure in the valve chamber (chip.p_chamber_*)", nominal=1.0),
         input("R_chamber", "Pa*s/m^3", 0.0, "chamber driving-point resistance (chip.R_chamber_*; 0 = one-way)"),
-        output("gap", "m", 200e-6, "valve gap h = max(h0 - x, h_min)"),
-        output("resistance_valve", "Pa*s/m^3", 0.0, "hydraulic resistance, eq. 4.10 with H = gap"),
-        output("q_displaced", "m^3/s", 0.0, "flow the tip sweeps into the chamber, A_p dx/dt (closing > 0)"),
+        output("gap", "m", 200e-6, "valve gap h = max(h0 - x, h_min)", nominal=1e-6),
+        output("resistance_valve", "Pa*s/m^3", 0.0, "hydraulic resistance, eq. 4.10 with H = gap", nominal=1e10),
+        output("q_displaced", "m^3/s", 0.0, "flow the tip sweeps into the chamber, A_p dx/dt (closing > 0)", nominal=1e-12, mean_over_step=True),
     ) + _COIL_OUTPUTS + _ENERGY_OUTPUTS
 
     # ---- set-up ----------------------------------------------------------------------
@@ -449,13 +449,13 @@ class DualValve(MembraneValve):
         input("p_gauge_right", "Pa", 0.0, "gauge pressure in the right valve chamber"),
         input("R_chamber_left", "Pa*s/m^3", 0.0, "left chamber driving-point resistance (0 = one-way)"),
         input("R_chamber_right", "Pa*s/m^3", 0.0, "right chamber driving-point resistance (0 = one-way)"),
-        output("gap_left", "m", 100e-6, "left gap h_c + x (>= h_min)"),
-        output("gap_right", "m", 100e-6, "right gap h_c - x (>= h_min)"),
-        output("resistance_left", "Pa*s/m^3", 0.0, "left valve resistance, eq. 4.10"),
-        output("resistance_right", "Pa*s/m^3", 0.0, "right valve resistance, eq. 4.10"),
-        output("conductance_total", "m^3/(Pa*s)", 0.0, "1/R_left + 1/R_right"),
-        output("q_displaced_left", "m^3/s", 0.0, "flow swept into the left chamber (-A_p dx/dt)"),
-        output("q_displaced_right", "m^3/s", 0.0, "flow swept into the right chamber (+A_p dx/dt)"),
+        output("gap_left", "m", 100e-6, "left gap h_c + x (>= h_min)", nominal=1e-6),
+        output("gap_right", "m", 100e-6, "right gap h_c - x (>= h_min)", nominal=1e-6),
+        output("resistance_left", "Pa*s/m^3", 0.0, "left valve resistance, eq. 4.10", nominal=1e10),
+        output("resistance_right", "Pa*s/m^3", 0.0, "right valve resistance, eq. 4.10", nominal=1e10),
+        output("conductance_total", "m^3/(Pa*s)", 0.0, "1/R_left + 1/R_right", nominal=1e-10),
+        output("q_displaced_left", "m^3/s", 0.0, "flow swept into the left chamber (-A_p dx/dt)", nominal=1e-12, mean_over_step=True),
+        output("q_displaced_right", "m^3/s", 0.0, "flow swept into the right chamber (+A_p dx/dt)", nominal=1e-12, mean_over_step=True),
     ) + _COIL_OUTPUTS + _ENERGY_OUTPUTS
 
     def outputs(self, t, x, u):

@@ -11,8 +11,11 @@ component, connected or not, so a component at the end of a chain is error contr
 well as one inside a loop (FMU states are not visible, outputs are, so native and FMU runs
 control the same quantities); with ``control: local`` the connected ones only (the former
 behaviour: all outputs made the whole-device test 7x slower under Jacobi).
-Scale of quantity i: atol + rtol * max(|y_i|, nominal_i), nominal_i the largest |y_i| seen
-so far.  The norm is the RMS over the quantities.
+Scale of output i: atol + rtol * max(nominal_i, max |y_i| so far), nominal_i the output's
+declared ``nominal`` (FMI; e.g. 10 Pa for a chip pressure): an output that starts from 0 at
+rest is controlled against its physical scale, not relatively (with only atol = 1e-12 SI the
+bench of pumps, chip and valves stopped at t = 1e-7 s, BENCHMARKS.md).  The norm is the
+largest ratio over the outputs (the benchmarks' error is the largest over the signals).
 
 ``control: local`` (default) holds each step's local error below the tolerance, next step
 H * clip(0.9 norm^(-1/(p+1)), 0.2, 4); the global error is then a multiple of the tolerance
@@ -20,25 +23,48 @@ H * clip(0.9 norm^(-1/(p+1)), 0.2, 4); the global error is then a multiple of th
 the tolerance, T the run's duration (error per unit step; Hairer et al. II.4), so the
 local errors add up to at most the tolerance where the dynamics do not amplify them; the
 accepted error per unit step is ~ H^p, next step H * clip(0.9 norm^(-1/p), 0.2, 4).  It
-costs steps ~ T (C T / tol)^(1/p): measured in BENCHMARKS.md.  Below ``min_step`` (or
-when t + H == t) the run stops naming the component and variable with the largest error.
+costs steps ~ T (C T / tol)^(1/p): measured in BENCHMARKS.md.  Two kinds of output error
+do not add up over steps and are held below the tolerance itself (no share H / T):
+
+* outputs with direct feedthrough (``depends_on``): their part from the inputs is an
+  algebraic error of the step's input (a chip pressure from a valve's swept flow), O(H)
+  however small H, not a local error that accumulates (their states are controlled through
+  the state-only outputs, e.g. the chip's stored volume);
+* outputs declared ``mean_over_step`` (a pump's delivered flow, a valve's swept flow: the
+  mean over the last step, not a point value): controlled through their integral over the
+  step, H y_full against H (y_first + y_second) / 2 of the two half steps, on the
+  integral's scale nominal * T with the share H / T, i.e. |y_full - mean of the halves| <=
+  tol * nominal (compared as point values, one step and the last half step differ by
+  slope * H / 4 whatever H: ratio ~10 at every H on the bench).
+
+With the Gauss-Seidel base the source of a step-mean output steps before its consumers in a
+loop (``step_mean_first``: the chip integrates the valves' swept flow over the step it
+takes, not the one before, which is a lag of one step that no step size made small: ratio
+1.9 at every H from 1e-4 to 1e-8 s on the bench, shown in BENCHMARKS.md).
+
+A step at ``min_step`` that still misses the per-unit-step bound is accepted if it meets the
+per-step bound (the tolerance itself): a discontinuity of the right-hand side inside a step
+(a valve reaching its leak gap) gives a local error O(H), which the per-unit-step bound
+rejects at every H, while one such step adds at most the tolerance.  ``stats.extra
+['floor_steps']`` counts them.  When a step at ``min_step`` (or with t + H == t) misses the
+per-step bound too, the run stops naming the component and variable with the largest error.
 
 Coupling outputs declared with discrete variability (phase codes, counters, flags: an
 integer or boolean output, or a real one declared ``Variability.DISCRETE``) are left out of
 the norm: they are piecewise constant, a difference of two step-doubling results is a
 jump, not a local error, and no step size makes it small.
 
-Events.  Steps are clamped to every component's ``next_event_time``.  At such an instant a
-sampled component (e.g. the controller) changes its discrete outputs, but a component that
-steps before it (or any component under Jacobi) sees the new value only at the end of the
-step, i.e. after a delay equal to the step: the one-step H and the two steps H/2 then see
-a command (a pump set point, a cell release) change at different times, and the jump of
-every signal that follows it makes the error estimate O(1) for every H.  So, at t0 and at
-every instant a step was clamped to, the master first takes an *event step* of length
-``event_step`` (default max(min_step, 1e-9 s)) without error control (the equivalent of
-FMI event mode: the discrete outputs are updated and propagated), and the error-controlled
-step starts from there, with the new discrete values held over the whole step in both
-estimates.  The extrapolation history is cleared across the event.
+Events.  At t0 and at every component's ``next_event_time`` t_e the master takes an *event
+step* without error control (the equivalent of FMI event mode: the discrete outputs are
+updated and propagated) over [t_e - d, t_e + d], d = ``event_step`` (default
+max(min_step, 1e-9 s)); the error-controlled step before it ends at t_e - d.  A sampled
+component (the controller) changes its outputs at t_e, and a component that steps before it
+(or any component under Jacobi) would see the new value only at the end of the step; a
+profile breakpoint's new value is the output at t_e, which a Gauss-Seidel step ending at t_e
+would hand to its consumers over the whole step.  Either way the one step H and the two
+steps H/2 would see the change at different times, and the error estimate would be O(1)
+for every H (1e4 on a 10 mV step into a 2 ms lag).  Straddling t_e, both estimates of the
+steps around it see the same values.  The extrapolation history is cleared across the event.
 """
 from __future__ import annotations
 
@@ -47,7 +73,7 @@ import numpy as np
 from ..component import ComponentError, StepDiscarded
 from ..variables import Variability
 from .base import Master
-from .gauss_seidel import GaussSeidelMaster
+from .gauss_seidel import GaussSeidelMaster, step_mean_first
 from .jacobi import JacobiMaster
 
 
@@ -58,10 +84,10 @@ class AdaptiveMaster(Master):
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, atol=1e-12, control="local",
                  min_step=1e-9, max_step=None, base="jacobi", event_step=None):
         super().__init__(system, step, extrapolation)
-        bases = {"jacobi": JacobiMaster, "gauss_seidel": GaussSeidelMaster}
-        if base not in bases:
-            raise ValueError(f"adaptive base must be one of {sorted(bases)}, got {base!r}")
-        self.base = bases[base](system, step, extrapolation)
+        if base not in ("jacobi", "gauss_seidel"):
+            raise ValueError(f"adaptive base must be one of ['gauss_seidel', 'jacobi'], got {base!r}")
+        self.base = JacobiMaster(system, step, extrapolation) if base == "jacobi" else \
+            GaussSeidelMaster(system, step, extrapolation, order=step_mean_first(system))
         self.base.stats = self.stats
         self.rtol, self.atol = float(tolerance), float(atol)
         self.min_step, self.max_step = float(min_step), float(max_step or np.inf)
@@ -70,10 +96,14 @@ class AdaptiveMaster(Master):
         if control not in ("local", "global"):
             raise ValueError(f"adaptive control must be 'local' or 'global', got {control!r}")
         connected = set(system.coupling_refs)
-        self.coupled = [(n, v.name) for n, c in system.components.items() for v in c.output_variables()
-                        if v.type == "real" and v.variability != Variability.DISCRETE
-                        and (control == "global" or (n, v.name) in connected)]
+        chosen = [(n, v) for n, c in system.components.items() for v in c.output_variables()
+                  if v.type == "real" and v.variability != Variability.DISCRETE
+                  and (control == "global" or (n, v.name) in connected)]
+        self.coupled = [(n, v.name) for n, v in chosen]
         self._where = [(system.components[n], system.components[n].output_names().index(v)) for n, v in self.coupled]
+        self._declared = np.array([v.nominal or 0.0 for _, v in chosen])
+        self._mean = np.array([v.mean_over_step for _, v in chosen], bool)
+        self._feedthrough = np.array([v.depends_on != () for _, v in chosen], bool)
         self.control = control
         self.horizon = None
         self._event = None
@@ -91,32 +121,52 @@ class AdaptiveMaster(Master):
     def initialize(self, t0=0.0):
         super().initialize(t0)
         self.base.initialize(t0)
-        self._nominal = np.abs(self.controlled_values())
-        self._event = t0     # every sampled component samples at t0
+        self._nominal = np.maximum(self._declared, np.abs(self.controlled_values()))
+        self._event = (t0, t0 + self.event_step)     # every sampled component samples at t0
 
     def propose(self, t, t_end):
         h = min(self.h, self.max_step, t_end - t)
         if self._at_event(t):
-            return h           # the event step comes first (_advance)
+            return min(self._event[1] - t, t_end - t)      # the event step comes first (_advance)
         self._event = None
-        for comp in self.system.components.values():
-            te = comp.next_event_time(t)
-            if te is not None and t < te <= t + h * (1.0 + 1e-12):
-                h = te - t
-                self._event = te
-        return h
+        te = min((e for e in (c.next_event_time(t) for c in self.system.components.values())
+                  if e is not None and t < e), default=np.inf)
+        d = self.event_step
+        if te > t + h + d:
+            return h
+        if te - t > 2 * d:         # an error-controlled step to te - d, then the event step over te
+            self._event = (te - d, te + d)
+            return te - d - t
+        self._event = (t, te + d)  # already within d of te: this step is the event step
+        return min(te + d - t, t_end - t)
 
     def _at_event(self, t):
-        return self._event is not None and abs(t - self._event) <= 1e-12 * max(1.0, abs(t))
+        return self._event is not None and abs(t - self._event[0]) <= 1e-12 * max(1.0, abs(t))
 
     def _event_step(self, t, h):
-        """Take the event step at an event instant ``t`` (module docstring)."""
-        d = min(self.event_step, h)
-        self.base._advance(t, d)
+        """Take the event step from ``t`` over an event instant (module docstring)."""
+        self._event = None
+        self.base._advance(t, h)
         self.base._history.clear()
         self._history.clear()
         self._nominal = np.maximum(self._nominal, np.abs(self.controlled_values()))
-        return d
+        return h
+
+    def _error_ratio(self, y_full, y_first, y_half, h):
+        """Per controlled output: estimated error / allowed error (module docstring)."""
+        self._nominal = np.maximum(self._nominal, np.abs(y_half))
+        scale = self.atol + self.rtol * self._nominal
+        share = h / self.horizon if self.control == "global" and self.horizon else 1.0
+        diff = np.abs(y_full - y_half) / (scale * np.where(self._feedthrough, 1.0, share))
+        mean = np.abs(y_full - 0.5 * (y_first + y_half)) / scale
+        return np.where(self._mean, mean, diff) / (2 ** self.order - 1)
+
+    def _local_norm(self, ratio, h):
+        """The error norm against the per-step bound (the tolerance itself, no share h / T)."""
+        if self.control != "global" or not self.horizon:
+            return float(np.max(ratio)) if len(ratio) else 0.0
+        per_step = np.where(self._feedthrough | self._mean, 1.0, h / self.horizon)
+        return float(np.max(ratio * per_step)) if len(ratio) else 0.0
 
     def _after_discard(self, exc, snapshot, t, h):
         """Roll back a discarded step; retry up to where the component got, else half as long."""
@@ -133,7 +183,6 @@ class AdaptiveMaster(Master):
     def _advance(self, t, h):
         base = self.base
         if self._at_event(t):
-            self._event = None
             return self._event_step(t, h)
         while True:
             snapshot = base.get_state()
@@ -142,29 +191,29 @@ class AdaptiveMaster(Master):
                 y_full = self.controlled_values()
                 base.set_state(snapshot)
                 base._advance(t, h / 2)
+                y_first = self.controlled_values()
                 base._advance(t + h / 2, h / 2)
             except StepDiscarded as exc:
                 h = self._after_discard(exc, snapshot, t, h)
                 continue
             y_half = self.controlled_values()
-            self._nominal = np.maximum(self._nominal, np.abs(y_half))
-            scale = self.atol + self.rtol * np.maximum(np.abs(y_half), self._nominal)
-            share = h / self.horizon if self.control == "global" and self.horizon else 1.0
-            ratio = np.abs(y_full - y_half) / (2 ** self.order - 1) / (scale * share)
-            norm = float(np.sqrt(np.mean(ratio ** 2))) if len(ratio) else 0.0
+            ratio = self._error_ratio(y_full, y_first, y_half, h)
+            norm = float(np.max(ratio)) if len(ratio) else 0.0
             p = self.order if self.control == "global" else self.order + 1
             factor = 0.9 * norm ** (-1.0 / p) if norm > 0 else 4.0
-            if norm <= 1.0:
+            at_floor = h <= self.min_step * (1.0 + 1e-9) or not t + 0.2 * h > t
+            if norm <= 1.0 or (at_floor and self._local_norm(ratio, h) <= 1.0):
                 self.error_norms.append(norm)
+                self.stats.extra["floor_steps"] = self.stats.extra.get("floor_steps", 0) + (norm > 1.0)
                 self.h = h * min(4.0, max(0.2, factor))
                 return h
             base.set_state(snapshot)
             self.stats.rejected_steps += 1
             self.stats.rollbacks += 1
-            h *= min(0.9, max(0.2, factor))
-            if not t + h > t or h < self.min_step:
+            if at_floor:
                 worst = int(np.argmax(ratio))
                 comp, var = self.coupled[worst]
                 raise ComponentError(comp, f"adaptive master cannot meet tolerance {self.rtol:g} at "
                                      f"t = {t:.6g} s with steps above {self.min_step:g} s "
                                      f"(error ratio {ratio[worst]:.3g})", var)
+            h = max(h * min(0.9, max(0.2, factor)), self.min_step)

@@ -14,14 +14,33 @@ import numpy as np
 from .base import Master
 
 
+def step_mean_first(system) -> list[str]:
+    """``system.order`` with the source of every connected step-mean output
+    (``Variable.mean_over_step``) moved before its consumers in the same loop: the consumer
+    then integrates the mean over the step it takes (the exact swept volume), not over the
+    one before.  An edge against the topological order can only lie inside a loop, so the
+    move stays inside it."""
+    order = list(system.order)
+    for c in system.connections:
+        src, var = c.source.split(".", 1)
+        i, j = order.index(src), order.index(c.target_component)
+        if j < i and system.components[src].variable(var).mean_over_step:
+            order.insert(j, order.pop(i))
+    return order
+
+
 class GaussSeidelMaster(Master):
     name = "gauss_seidel"
+
+    def __init__(self, system, step, extrapolation=0, order=None):
+        super().__init__(system, step, extrapolation)
+        self.order = list(order or system.order)
 
     def _advance(self, t, h):
         system = self.system
         start = {n: system.gather_inputs(n) for n in system.components}
         stepped = set()
-        for name in system.order:
+        for name in self.order:
             comp = system.components[name]
             u = system.gather_inputs(name)
             du = self.input_derivative(name, t, start[name])
