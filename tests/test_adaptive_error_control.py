@@ -112,3 +112,12 @@ def test_adaptive_master_meets_its_tolerance_on_the_fluidic_valve_bench(tol):
     Radau at rtol 1e-10 (the same error norm as ``cosim bench``).  ~1-3 min each."""
     error, stats = _fluidic_error(tol, "0.05 s")
     assert math.isfinite(error) and error <= 3 * tol, (error, stats)
+
+
+def test_the_step_count_is_bounded():
+    from cosim.component import ComponentError
+    from test_masters import oscillator
+    m = MASTERS["adaptive"](oscillator(), 1e-3, 1, tolerance=1e-6, control="global", max_steps=20)
+    with pytest.raises(ComponentError, match="max_steps = 20"):
+        m.run(1.0)
+    assert m.stats.steps + m.stats.rejected_steps == 20

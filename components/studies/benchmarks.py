@@ -50,6 +50,10 @@ ROOT = Path(__file__).resolve().parents[2]
 SCEN = ROOT / "scenarios"
 MASTERS = ("jacobi", "gauss_seidel", "multirate", "adaptive", "hybrid", "hybrid_cvodes")
 TOLERANCE_MASTERS = ("adaptive", "hybrid", "hybrid_cvodes")
+# The adaptive master (step doubling of Gauss-Seidel, order 1) needs steps ~ 1 / tol: on
+# bench_fluidic_valve 50 ms took 73 s at 1e-2 and 140 s at 1e-3 (load ~5); below 1e-3 a
+# case would take hours, so it runs at the case's tolerances >= this one only.
+ADAPTIVE_MIN_TOLERANCE = 1e-3
 
 FLUIDIC_SIGNALS = ["chip.p_inlet", "chip.p_centre", "chip.p_valve_left", "chip.p_valve_right",
                    "valve_left.gap", "valve_right.gap"]
@@ -145,7 +149,9 @@ def work_precision(case: str, scenario: Path, base: list[str], signals: list[str
              "steps": out.stats.get("solver_steps", out.stats["steps"]), "rejected": out.stats["rejected_steps"],
              "status": "ok"}]
     for m in MASTERS:
-        for value in (tolerances if m in TOLERANCE_MASTERS else steps):
+        values = steps if m not in TOLERANCE_MASTERS else \
+            [v for v in tolerances if m != "adaptive" or v >= ADAPTIVE_MIN_TOLERANCE]
+        for value in values:
             stats = {}
             try:
                 wall, arr, err, out = run(scenario, base + [master_override(m, value, rates, hybrid_step)])
@@ -347,10 +353,12 @@ def markdown(rows, ratios, info, extra, command) -> str:
          "interpolated on the reference grid); a run's error is the max over the case's signals.", ""]
     for case, meta in extra["cases"].items():
         L += [f"## {case}", "", meta["description"], "", f"Signals: {', '.join(meta['signals'])}", "",
-              "| master | step / tolerance | wall [s] | error | status |", "|---|---|---|---|---|"]
+              "| master | step / tolerance | wall [s] | error | error / tolerance | status |", "|---|---|---|---|---|---|"]
         for r in rows:
             if r["case"] == case:
-                L.append(f"| {r['master']} | {_fmt(r['setting'])} | {_fmt(r['wall_s'])} | {_fmt(r['error'])} | {r['status']} |")
+                per_tol = _fmt(r["error"] / r["setting"]) if r["master"] in TOLERANCE_MASTERS else "-"
+                L.append(f"| {r['master']} | {_fmt(r['setting'])} | {_fmt(r['wall_s'])} | {_fmt(r['error'])} | "
+                         f"{per_tol} | {r['status']} |")
         L += ["", f"At {extra['target']:g} relative error (log-log interpolation along each master's curve; "
               "ratio = wall time / the fastest master's at that error, measured in the same run):", "",
               "| master | wall at target [s] | x fastest | note |", "|---|---|---|---|"]
@@ -424,7 +432,7 @@ def bench(quick: bool, out: Path, target: float, log=print, only: list[str] | No
                   "summary={}"],
             reference="master={type: monolithic, step: 1 ms, rtol: 1e-8}",
             steps=[2e-3, 5e-4] if quick else [4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4],
-            tolerances=[1e-2, 1e-4] if quick else [1e-2, 1e-3, 1e-4, 1e-5, 1e-6],
+            tolerances=[1e-2, 1e-3] if quick else [1e-2, 1e-3, 1e-4, 1e-5, 1e-6],
             rates={"pump_main": 4, "pump_cell": 4},
             signals=FLUIDIC_SIGNALS,
             description="Pumps + chip + two membrane valves (left driven onto its leak gap), "

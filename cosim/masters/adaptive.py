@@ -47,7 +47,10 @@ per-step bound (the tolerance itself): a discontinuity of the right-hand side in
 (a valve reaching its leak gap) gives a local error O(H), which the per-unit-step bound
 rejects at every H, while one such step adds at most the tolerance.  ``stats.extra
 ['floor_steps']`` counts them.  When a step at ``min_step`` (or with t + H == t) misses the
-per-step bound too, the run stops naming the component and variable with the largest error.
+per-step bound too, the run stops naming the component and variable with the largest error;
+so does a run past ``max_steps`` steps (accepted + rejected).  After a rejection the next
+step does not grow, and a second rejection in a row at least halves H (Hairer et al. II.4;
+on the bench 30 % fewer trial steps: 304 + 333 against 206 + 691 at 1e-2 over 50 ms).
 
 Coupling outputs declared with discrete variability (phase codes, counters, flags: an
 integer or boolean output, or a real one declared ``Variability.DISCRETE``) are left out of
@@ -82,7 +85,7 @@ class AdaptiveMaster(Master):
     needs_rollback = True
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, atol=1e-12, control="local",
-                 min_step=1e-9, max_step=None, base="jacobi", event_step=None):
+                 min_step=1e-9, max_step=None, base="jacobi", event_step=None, max_steps=10_000_000):
         super().__init__(system, step, extrapolation)
         if base not in ("jacobi", "gauss_seidel"):
             raise ValueError(f"adaptive base must be one of ['gauss_seidel', 'jacobi'], got {base!r}")
@@ -92,6 +95,7 @@ class AdaptiveMaster(Master):
         self.rtol, self.atol = float(tolerance), float(atol)
         self.min_step, self.max_step = float(min_step), float(max_step or np.inf)
         self.order = 1 + extrapolation
+        self.max_steps = int(max_steps)
         self.event_step = float(event_step) if event_step else max(self.min_step, 1e-9)
         if control not in ("local", "global"):
             raise ValueError(f"adaptive control must be 'local' or 'global', got {control!r}")
@@ -184,6 +188,10 @@ class AdaptiveMaster(Master):
         base = self.base
         if self._at_event(t):
             return self._event_step(t, h)
+        if self.stats.steps + self.stats.rejected_steps >= self.max_steps:
+            raise ComponentError(self.coupled[0][0] if self.coupled else "adaptive",
+                                 f"adaptive master exceeded max_steps = {self.max_steps} at t = {t:.6g} s")
+        grow = 4.0
         while True:
             snapshot = base.get_state()
             try:
@@ -205,7 +213,7 @@ class AdaptiveMaster(Master):
             if norm <= 1.0 or (at_floor and self._local_norm(ratio, h) <= 1.0):
                 self.error_norms.append(norm)
                 self.stats.extra["floor_steps"] = self.stats.extra.get("floor_steps", 0) + (norm > 1.0)
-                self.h = h * min(4.0, max(0.2, factor))
+                self.h = h * min(grow, max(0.2, factor))
                 return h
             base.set_state(snapshot)
             self.stats.rejected_steps += 1
@@ -216,4 +224,5 @@ class AdaptiveMaster(Master):
                 raise ComponentError(comp, f"adaptive master cannot meet tolerance {self.rtol:g} at "
                                      f"t = {t:.6g} s with steps above {self.min_step:g} s "
                                      f"(error ratio {ratio[worst]:.3g})", var)
-            h = max(h * min(0.9, max(0.2, factor)), self.min_step)
+            h = max(h * min(0.9 if grow > 1.0 else 0.5, max(0.2, factor)), self.min_step)
+            grow = 1.0    # no growth right after a rejection; a second one in a row at least halves H
