@@ -55,7 +55,7 @@ from cosim.component import DiscreteComponent, ParameterError
 from cosim.variables import input, output, parameter
 
 from components.camera import noise_model
-from components.camera.image_analysis import Measurement, analyse
+from components.camera.image_analysis import Measurement, analyse, analysis_window
 from components.camera.optics import Objective
 from components.camera.render import CellState, Renderer, SceneParams, SensorParams
 
@@ -223,7 +223,6 @@ class Camera(DiscreteComponent):
 
     def _render(self, cell: CellState, t_mid: float) -> dict | None:
         r = self.renderer
-        frame = r.render(cell, self.rng)
         last, hint, window = self.last_measurement, None, 32
         if last is not None and last.found:
             # analyse a window around the last measured centre (image_analysis falls back to the
@@ -231,9 +230,13 @@ class Camera(DiscreteComponent):
             hint = (last.x, last.y)
             shift = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
             window = int(math.ceil(2.0 * last.a + shift + 8.0))
+        E = r.expected(cell)
+        frame, complete = self._frame(E, analysis_window(E.shape, hint, window))
         m = analyse(frame, self.background, polarity=r.polarity, edge_level=self.p.edge_level,
                     psf_sigma_px=r.objective.psf_sigma / r.p, hint=hint, search_window=window,
-                    method=self.p.shape_method, sigma_denoise=self.p.sigma_denoise)
+                    method=self.p.shape_method, sigma_denoise=self.p.sigma_denoise, complete=complete)
+        if complete is not None and (self.last_frames is not None or self.p.keep_every):
+            complete()
         self.last_measurement = m
         if self.last_frames is not None:
             self.last_frames.append((t_mid, frame, m))
@@ -244,6 +247,27 @@ class Camera(DiscreteComponent):
         xo, yo = r.to_object(m.x, m.y)
         return {"x_meas": float(xo), "y_meas": float(yo), "D_meas": m.D_x, "D_abs": m.D,
                 "a_meas": m.a * r.p, "b_meas": m.b * r.p, "angle_meas": _wrap(-m.angle)}
+
+    def _frame(self, E: np.ndarray, win):
+        """The digitised frame of expected photo-electrons E, and None; or, with an analysis
+        window, the frame with only the window's pixels made (shot and read noise are
+        independent per pixel, so the window's pixels have the same statistics either way) and
+        ``complete()``, which makes the others once (the analysis' fallback, a kept frame).
+        The sensor noise of the full 256 x 240 frame was 22-25 % of a rendered main job."""
+        r = self.renderer
+        if win is None:
+            return r.digitise(E, self.rng), None
+        frame = np.zeros(E.shape, np.uint16)
+        frame[win] = r.digitise(E[win], self.rng)
+        done = []
+
+        def complete():
+            if not done:
+                outside = np.ones(E.shape, bool)
+                outside[win] = False
+                frame[outside] = r.digitise(E[outside], self.rng)
+                done.append(True)
+        return frame, complete
 
     def _in_view(self, cell: CellState) -> bool:
         """Whether the blurred outline of the cell lies inside the ROI."""

@@ -264,7 +264,7 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
             guess: tuple[float, float] | None = None, max_residual: float = 0.5,
             keep_boundary: bool = False, psf_sigma_px: float = 0.0,
             correct_curvature: bool = True, hint: tuple[float, float] | None = None,
-            search_window: int = 32, moment_margin: int = 2) -> Measurement:
+            search_window: int = 32, moment_margin: int = 2, complete=None) -> Measurement:
     """Measure the cell in one frame (see the module docstring); never raises on content.
 
     ``hint`` = (col, row), e.g. the last measured or the predicted centre: the whole pipeline
@@ -274,34 +274,48 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
     that is not a frame side, the full frame is analysed instead (fallback), so a wrong hint
     costs time but never a measurement.  The window's background median and noise come from
     the window's pixels, so the level differs slightly from the full frame's (far below the
-    stated accuracy, tests/test_image_analysis.py).
+    stated accuracy, tests/test_image_analysis.py).  ``complete`` (optional) is called before
+    the full frame is analysed: a caller that made only the window's pixels (``analysis_window``)
+    makes the rest there.
     """
     frame = np.asarray(frame)
     if frame.ndim != 2 or min(frame.shape) < 8:
         return _not_found("bad_frame")
     H, W = frame.shape
-    if hint is not None and all(math.isfinite(float(h)) for h in hint):
-        hw = max(int(search_window), 8)
-        c = int(round(float(hint[0])))
-        r = int(round(float(hint[1])))
-        r0, r1 = max(r - hw, 0), min(r + hw + 1, H)
-        c0, c1 = max(c - hw, 0), min(c + hw + 1, W)
-        if r1 - r0 >= 16 and c1 - c0 >= 16 and (r1 - r0 < H or c1 - c0 < W):
-            win = (slice(r0, r1), slice(c0, c1))
-            m = _analyse(frame[win], None if background is None else np.asarray(background)[win],
-                         polarity, sigma_denoise, edge_level, method, min_snr, min_area, select,
-                         None if guess is None else (guess[0] - c0, guess[1] - r0), max_residual,
-                         keep_boundary, psf_sigma_px, correct_curvature,
-                         (r0 > 0, c0 > 0, r1 < H, c1 < W), moment_margin)
-            if m.found:
-                m.x += c0
-                m.y += r0
-                if m.boundary is not None:
-                    m.boundary += (c0, r0)
-                return m
+    win = analysis_window(frame.shape, hint, search_window)
+    if win is not None:
+        (r0, r1), (c0, c1) = (win[0].start, win[0].stop), (win[1].start, win[1].stop)
+        m = _analyse(frame[win], None if background is None else np.asarray(background)[win],
+                     polarity, sigma_denoise, edge_level, method, min_snr, min_area, select,
+                     None if guess is None else (guess[0] - c0, guess[1] - r0), max_residual,
+                     keep_boundary, psf_sigma_px, correct_curvature,
+                     (r0 > 0, c0 > 0, r1 < H, c1 < W), moment_margin)
+        if m.found:
+            m.x += c0
+            m.y += r0
+            if m.boundary is not None:
+                m.boundary += (c0, r0)
+            return m
+    if complete is not None:
+        complete()
     return _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min_snr,
                     min_area, select, guess, max_residual, keep_boundary, psf_sigma_px,
                     correct_curvature, (False, False, False, False), moment_margin)
+
+
+def analysis_window(shape, hint, search_window: int = 32) -> tuple[slice, slice] | None:
+    """The window of half-width ``search_window`` px around ``hint`` = (col, row) that
+    ``analyse`` searches first, or None when it analyses the full frame straight away."""
+    if hint is None or not all(math.isfinite(float(h)) for h in hint):
+        return None
+    H, W = shape
+    hw = max(int(search_window), 8)
+    c, r = int(round(float(hint[0]))), int(round(float(hint[1])))
+    r0, r1 = max(r - hw, 0), min(r + hw + 1, H)
+    c0, c1 = max(c - hw, 0), min(c + hw + 1, W)
+    if r1 - r0 >= 16 and c1 - c0 >= 16 and (r1 - r0 < H or c1 - c0 < W):
+        return slice(r0, r1), slice(c0, c1)
+    return None
 
 
 def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min_snr, min_area,
