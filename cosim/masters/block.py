@@ -53,6 +53,7 @@ class ContinuousBlock:
         self.compiled = None
         n_z = [len(c.event_indicators(c.t, c.x, c.u)) for c in self.comps]
         self.has_indicators = sum(n_z) > 0
+        self._z_slices = [slice(a, b) for a, b in zip(np.cumsum([0] + n_z[:-1]), np.cumsum(n_z))]
         inside_fed = {(k, i) for k, links in enumerate(self._links) for i, src, o, f in links if id(src) in self._ids}
         self.holds = {(k, c.input_names().index(name)): float(T)     # a hold on a block signal: not applied
                       for k, c in enumerate(self.comps) for name, T in c.held_inputs().items()
@@ -152,22 +153,25 @@ class ContinuousBlock:
 
     def apply_time_events(self, t: float, X: np.ndarray) -> np.ndarray:
         """The states after a time event at t (each component's ``time_event``)."""
-        self.load(t, X)
-        X = X.copy()
-        for comp, sl in zip(self.comps, self.slices):
-            X[sl] = comp.time_event(t, comp.x.copy(), comp.u)
-        return X
+        return self._reinitialise(t, X, lambda k, c: c.time_event(t, c.x.copy(), c.u))
 
     def apply_state_events(self, t: float, X: np.ndarray, which: np.ndarray) -> np.ndarray:
+        """The states after the state events ``which`` (indicators) at t (``state_event`` of
+        each component with a fired indicator)."""
+        def reset(k, c):
+            w = which[self._z_slices[k]]
+            return c.state_event(t, c.x.copy(), c.u, w) if w.any() else None
+        return self._reinitialise(t, X, reset)
+
+    def _reinitialise(self, t, X, new_state):
+        """X with each component's slice replaced by ``new_state(k, comp)`` (None: unchanged),
+        the block loaded at (t, X) first."""
         self.load(t, X)
         X = X.copy()
-        pos = 0
-        for comp, sl in zip(self.comps, self.slices):
-            nz = len(comp.event_indicators(t, comp.x, comp.u))
-            w = which[pos:pos + nz]
-            if w.any():
-                X[sl] = comp.state_event(t, comp.x.copy(), comp.u, w)
-            pos += nz
+        for k, (comp, sl) in enumerate(zip(self.comps, self.slices)):
+            x = new_state(k, comp)
+            if x is not None:
+                X[sl] = x
         return X
 
     # ---- Jacobian ------------------------------------------------------------------------
