@@ -275,3 +275,17 @@ def test_cvodes_meets_its_tolerance_on_the_fluidic_valve_bench(tol):
     from cosim.errors import ScenarioError
     with pytest.raises(ScenarioError, match="CVODES"):
         run("master={type: hybrid, step: 1 ms, method: CVODES, compiled: false}", "1 ms")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tol", [1e-2, 1e-3])
+def test_cvodes_applies_the_pulse_pumps_micro_steps(tol):
+    """Over 150 ms the pulse pumps take micro-steps (block time events that re-set the step
+    count).  CVODES, one solve per interval, must apply them at the interval's end as Radau
+    does: error <= 3 tol against the monolithic solve (without: 0.074 at both tolerances).
+    At 1e-4 and 1e-5 a floor of 8e-4 / 3e-4 remains (issue 14, BENCHMARKS.md)."""
+    from components.studies.benchmarks import FLUIDIC_SIGNALS, errors
+    run = _run_fluidic_valve_bench
+    ref = run("master={type: monolithic, step: 1 ms, rtol: 1e-8}", "150 ms")
+    cv = run("master={type: hybrid, step: 1 ms, tolerance: %g, method: CVODES}" % tol, "150 ms")
+    assert max(errors(cv.arrays, ref.arrays, FLUIDIC_SIGNALS).values()) <= 3 * tol

@@ -275,9 +275,13 @@ class HybridMaster(Master):
             self.block.load(t_end, self._X)
             return t_end
         if self._cvodes is not None:
+            block_event = self._bound(t)   # from the state at t (a pulse pump's next micro-step)
             self._X = self._cvodes(t, t_end, self._X)
             self.solver_steps += 1
             self.block.load(t_end, self._X)
+            if t_end >= block_event:       # a block time event ends the interval: states re-set there
+                self._X = self.block.apply_time_events(t_end, self._X)
+                self.block.load(t_end, self._X)
             return t_end
         if self._solver is None:
             self._start(t, self._X, t_end)
