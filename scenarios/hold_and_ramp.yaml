@@ -17,7 +17,7 @@ description: >
 assembly: components.device:STRETCHER
 duration: 13 s
 seed: 0
-master: {type: hybrid, step: 5 ms, tolerance: 1e-3}   # transport and cell at 5 ms; DAC-held valves (issue 14, BENCHMARKS.md)
+master: {type: hybrid, step: 2 ms, tolerance: 1e-3}   # transport and cell at 2 ms: 0.018 um RMS from the reference, 5 ms 0.61 um (BENCHMARKS.md, issue 14 session 6)
 components:
   valve_right:
     parameters: {resistance_factor: 0.005}
