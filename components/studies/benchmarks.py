@@ -59,7 +59,7 @@ FLUIDIC_SIGNALS = ["chip.p_inlet", "chip.p_centre", "chip.p_valve_left", "chip.p
                    "valve_left.gap", "valve_right.gap"]
 HR_SIGNALS = ["chip.p_inlet", "chip.p_valve_left", "valve_left.gap", "valve_right.gap",
               "transport.x", "transport.y", "cell.D"]
-HR_HYBRID_STEP = 5e-3   # communication step of the co-simulation-only transport and cell
+HR_HYBRID_STEP = 2e-3   # communication step of the co-simulation-only transport and cell (hold_and_ramp.yaml's)
 HR_FAST = ["components.camera.parameters.fidelity=ideal", "components.cell.type=components.cell.reduced:ReducedCell"]
 
 
@@ -206,7 +206,8 @@ def trajectory_error(arrays: dict, ref: dict) -> dict:
 def realtime(quick: bool, log) -> dict:
     """Real-time factors (device time / wall time of the simulation itself, summary.json's
     ``device_time_s`` / ``wall_time_s``) of hold_and_ramp, ideal and rendered camera, for
-    Gauss-Seidel at 1 ms, the hybrid master (Radau, compiled, jit) and the hybrid master with
+    Gauss-Seidel at 1 ms, the hybrid master (Radau, compiled, jit; at the main job's 2 ms and at
+    5 ms, whose transport step costs 0.6 um of cell trajectory) and the hybrid master with
     CVODES at tolerance 3e-5 (its solver rtol 1e-6: on bench_fluidic_valve, 0.15 s, the setting
     whose error equals Radau's at 1e-3), interleaved in this process,
     each with its cell-trajectory error against HR_REFERENCE (the hybrid master at tolerance
@@ -217,6 +218,7 @@ def realtime(quick: bool, log) -> dict:
     masters = {"reference": HR_REFERENCE,
                "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
                "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
+               "hybrid_5ms": "master={type: hybrid, step: 5 ms, tolerance: 1e-3, jit: true}",
                "hybrid_cvodes": "master={type: hybrid, step: %r s, tolerance: 3e-5, method: CVODES}" % HR_HYBRID_STEP}
     out = {"setup": f"hold_and_ramp.yaml, {dur.split('=')[1]}, reference {HR_REFERENCE.split('=', 1)[1]}, "
                     f"load {'%.2f %.2f %.2f' % os.getloadavg()} at start"}
