@@ -10,7 +10,6 @@ closed loop's eigenvalues (plant, filter and predictor law as one linear map).
 import math
 from pathlib import Path
 
-import pytest
 import yaml
 
 from components.control.design_plant import PlantDesign, gain_schedule

@@ -496,25 +496,21 @@ def run(args) -> int:
         from components.valve.plant_response import SIZED_VALVE as sv, TWO_WAY_SIZED_VALVE
         sized = _replace(cat["A12-17-000A"], name="sized (hold_and_ramp)", force_constant=sv["force_constant"],
                          resistance=sv["resistance"], inductance=sv["inductance"], moving_mass=sv["moving_mass"])
-        g, info = evaluate_catalogue(sized, spec, k_mem, area, drive_v, ref, plant, k_s=sv["guide_spring"],
-                                     G=sv["amplifier_gain"])
-        failed = [k for k, v in g.items() if v > 1e-9]
-        P(f"{sized.name}: K_f {sized.force_constant:g} N/A, R {sized.resistance:g} ohm, G {sv['amplifier_gain']:g} V/V,"
-          f" k_s {sv['guide_spring']:g} N/m (the one-way NLP's answer)")
-        P(f"    constraints: FAIL {failed}  -> {'passes' if not failed else 'does not pass'}")
-        P("    " + _info_line(info))
-        summary["actuators"][sized.name] = {"constraints": g, "passes": not failed, "info": info}
+
+        def judge(coil, G, k_s, detail):
+            g, info = evaluate_catalogue(coil, spec, k_mem, area, drive_v, ref, plant, k_s=k_s, G=G)
+            failed = [k for k, v in g.items() if v > 1e-9]
+            P(f"{coil.name}: K_f {coil.force_constant:g} N/A, R {coil.resistance:g} ohm, G {G:g} V/V, {detail}")
+            P(f"    constraints: FAIL {failed}  -> {'passes' if not failed else 'does not pass'}")
+            P("    " + _info_line(info))
+            summary["actuators"][coil.name] = {"constraints": g, "passes": not failed, "info": info}
+
+        judge(sized, sv["amplifier_gain"], sv["guide_spring"], f"k_s {sv['guide_spring']:g} N/m (the one-way NLP's answer)")
         tw = TWO_WAY_SIZED_VALVE
         coil = _replace(cat["A12-17-000A"], name="two-way sized (hold_and_ramp, hold_and_ramp_dual)",
                         force_constant=tw["force_constant"], resistance=tw["resistance"],
                         inductance=tw["inductance"], moving_mass=tw["moving_mass"])
-        g, info = evaluate_catalogue(coil, spec, k_mem, area, drive_v, ref, plant, G=tw["amplifier_gain"])
-        failed = [k for k, v in g.items() if v > 1e-9]
-        P(f"{coil.name}: K_f {coil.force_constant:g} N/A, R {coil.resistance:g} ohm, G {tw['amplifier_gain']:g} V/V,"
-          f" m {coil.moving_mass*1e3:.3g} g, no guide spring")
-        P(f"    constraints: FAIL {failed}  -> {'passes' if not failed else 'does not pass'}")
-        P("    " + _info_line(info))
-        summary["actuators"][coil.name] = {"constraints": g, "passes": not failed, "info": info}
+        judge(coil, tw["amplifier_gain"], 0.0, f"m {coil.moving_mass*1e3:.3g} g, no guide spring")
         summary["two_way_plant"] = plant
     P("")
     P("NLP (CasADi/IPOPT): " + ("smallest coil (+ holding power)" if plant is not None else "minimise RMS coil power")
