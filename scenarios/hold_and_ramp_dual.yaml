@@ -4,7 +4,7 @@ description: >
   actuator, two membranes, gap_left = h_c + x, gap_right = h_c - x) instead of the two
   membrane valves.  The coil and drive are the two-way sized ones of hold_and_ramp.yaml
   (A12-17 class re-wound: 0.2946 N/A, 4 ohm, 3.5 g, 0.0341 V/V, no guide spring; cosim
-  size-actuator --spec scenarios/size_actuator_dual.yaml judges them for the dual valve): the
+  size-actuator --spec scenarios/specs/size_actuator_dual.yaml judges them for the dual valve): the
   bench coil and 2118 N/m guide spring this file had (0.46 N per command volt) throw x_s 34 um
   within 1 ms per 1 mV step against the 0.43 um of their static gain, and the cell was never
   captured.  Centre gap 30 um (the bias gap, same operating point); no bias force (the

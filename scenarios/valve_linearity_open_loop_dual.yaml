@@ -30,7 +30,7 @@ components:
   valve_right: null
   valve:
     type: components.valve.valves:DualValve
-    # the dual valve's two-way sized coil (cosim size-actuator scenarios/size_actuator_dual.yaml),
+    # the dual valve's two-way sized coil (cosim size-actuator scenarios/specs/size_actuator_dual.yaml),
     # as hold_and_ramp_dual.yaml
     parameters: {actuator: A12-17-000A, force_constant: 0.2946 N/A, resistance: 4 ohm,
                  inductance: 0.4 mH, moving_mass: 3.5 g, amplifier_gain: 0.0341,
