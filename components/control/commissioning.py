@@ -222,7 +222,7 @@ def loop_plant(raw: dict, ctrl: dict, bias: float, n: int = 8, f_gain: float = 1
     rows, tau = [], None
     for q in np.geomspace(0.1 * min(qs), 1.5 * max(qs), n):
         P = linearise(chip, valve, q_main=float(q), bias=bias)
-        h_gain, h_lag = P.frequency_response([f_gain, f_lag])[:, 0] * (P.input_gain if P.per == "A" else 1.0)  # per V
+        h_gain, h_lag = P.frequency_response([f_gain, f_lag], per_command=True)[:, 0]
         rows.append({"q_main": float(f"{q:.6g}"), "strain_rate": round(float(P.operating["strain_rate"]), 5),
                      "plant_gain": float(f"{h_gain.real:.6g}")})
         if tau is None:

@@ -71,7 +71,7 @@ def _coil(raw: dict) -> dict:
     lsb = valve.drive.lsb
     P = linearise({k: chip[k] for k in ("width", "viscosity", "junction_distance", "tube_length_main",
                                         "tube_length_cell")}, valve_params, q_main=q, bias=bias)
-    H = P.frequency_response(F_HZ)[:, 0] * (valve.drive.gain() if P.per == "A" else 1.0) * lsb
+    H = P.frequency_response(F_HZ, per_command=True)[:, 0] * lsb
     i_bias = valve.drive.amplifier(bias) / (valve.R25 if valve.drive.mode == "voltage" else 1.0)
     return dict(step=f"{lsb * 1e3:.4g} mV (DAC LSB)", step_V=lsb, G_um_per_V=1e6 * G,
                 um_per_step=abs(1e6 * G * lsb), noise_um=abs(1e6 * G) * lsb / math.sqrt(12.0),

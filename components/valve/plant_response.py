@@ -48,14 +48,16 @@ class LinearPlant:
     per: str                                  # "V" (command) or "A" (current reference)
     input_gain: float                         # amplifier gain (V/V or A/V)
 
-    def frequency_response(self, f) -> np.ndarray:
-        """H(j 2 pi f) per unit delta (rows: frequencies, columns: OUTPUTS); per amp in current drive."""
+    def frequency_response(self, f, per_command: bool = False) -> np.ndarray:
+        """H(j 2 pi f) (rows: frequencies, columns: OUTPUTS) per amp of current reference in
+        current drive, per command volt otherwise; ``per_command``: per command volt in either
+        drive (the controller's G, a DAC step's effect)."""
         f = np.atleast_1d(np.asarray(f, float))
         n = self.A.shape[0]
         H = np.empty((len(f), self.C.shape[0]), complex)
         for k, fk in enumerate(f):
             H[k] = (self.C @ np.linalg.solve(2j * np.pi * fk * np.eye(n) - self.A, self.B)).ravel() + self.D.ravel()
-        return H / (self.input_gain if self.per == "A" else 1.0)
+        return H if per_command or self.per != "A" else H / self.input_gain
 
     def static_gain(self) -> np.ndarray:
         return (self.D - self.C @ np.linalg.solve(self.A, self.B)).ravel()
