@@ -77,16 +77,16 @@ def test_the_kodak_field_limits_the_roi_at_1000_fps():
     assert at_500.memory_frames == 1092 and 1.9 < at_500.memory_frames * at_500.sample_period < 2.3
 
 
-def _camera_errors(fidelity, contrast, D, n, seed):
+def _camera_errors(fidelity, contrast, D, n, seed, objective="zeiss_40x_0.6", dz=0.0):
     """Errors of x, y, signed D (D_meas - D) and the unsigned D_abs of n frames of one camera
-    (one background, as in a run) at a fresh sub-pixel position per frame."""
+    (one background, as in a run) at a fresh sub-pixel position per frame, dz out of focus."""
     a, b = axes_for(D, 5e-6)
     cam = Camera("cam", camera="bench_60fps", contrast=contrast, fidelity=fidelity, seed=seed,
-                 roi_width=64, roi_height=64)
+                 objective=objective, roi_width=64, roi_height=64)
     out = []
     for k in range(n):
         dx, dy = np.random.default_rng(k).uniform(-1, 1, 2) * cam.renderer.p
-        cam.set_inputs({"x": dx, "y": dy, "a": a, "b": b, "angle": 0.0})
+        cam.set_inputs({"x": dx, "y": dy, "z": dz, "a": a, "b": b, "angle": 0.0})
         cam.sample(k * cam.sample_period, cam.u.copy())
         _, _, meas = cam.queue.popleft()
         assert meas is not None
@@ -94,30 +94,41 @@ def _camera_errors(fidelity, contrast, D, n, seed):
     return np.array(out)
 
 
+def _modes_agree_in_mean(r, i):
+    """Signed-D means of render (r) and ideal (i) frames agree within 3 combined standard errors
+    plus the background's fixed pattern of both cameras (sigma_D / sqrt(256) each)."""
+    sD = r[:, 2].std()
+    tol = 3 * math.hypot(sD / math.sqrt(len(r)), sD / math.sqrt(len(i))) + 3 * math.sqrt(2) * sD / 16
+    assert abs(i[:, 2].mean() - r[:, 2].mean()) < tol, (i[:, 2].mean(), r[:, 2].mean(), tol)
+
+
 @pytest.mark.parametrize("contrast,D", [("fluorescent", 1e-4), ("brightfield", 1e-4), ("fluorescent", 0.1),
-                                        pytest.param("brightfield", 0.1, marks=pytest.mark.xfail(strict=True, reason=(
-                                            "ideal mode's signed-D bias here is -1.64e-3 +- 2.4e-5 (seeds 4-11, 500 "
-                                            "frames each), render mode's -0.75e-3 +- 5.7e-5 (seeds 10-15, 100 frames; "
-                                            "-0.65e-3 +- 2.2e-5 with the window-only sensor noise): a calibration gap "
-                                            "of ~0.9e-3 against a tolerance of 5.7e-4; seed 3's render realisation "
-                                            "(-1.10e-3) passed by 2 %. For the camera noise model's owner.")))])
+                                        ("brightfield", 0.1)])
 def test_ideal_mode_matches_render_mode_in_mean_and_spread(contrast, D):
     """Ideal (calibrated noise model) against render mode at small and large D.
 
     Spread: the sample std of n Gaussian values has relative s.e. 1/sqrt(2(n - 1)): 7 % for
     100 render frames, 3 % for 500 ideal ones, plus the calibration's own ~4 % (300 frames):
-    ratios within [0.7, 1.4].  Mean of the signed D: difference within 3 combined standard
-    errors plus the background's fixed pattern of both cameras (sigma_D / sqrt(256) each).
-    The unsigned D_abs at small D: both Rayleigh-biased alike (mean within 20 %)."""
+    ratios within [0.7, 1.4].  Mean of the signed D: :func:`_modes_agree_in_mean` (brightfield
+    D = 0.1 failed it by ~0.9e-3 while the in-focus gain error was counted twice).  The
+    unsigned D_abs at small D: both Rayleigh-biased alike (mean within 20 %)."""
     r = _camera_errors("render", contrast, D, 100, seed=3)
     i = _camera_errors("ideal", contrast, D, 500, seed=4)
     for k in range(3):
         assert 0.7 < i[:, k].std() / r[:, k].std() < 1.4, (k, i[:, k].std(), r[:, k].std())
-    sD = r[:, 2].std()
-    tol = 3 * math.hypot(sD / math.sqrt(100), sD / math.sqrt(500)) + 3 * math.sqrt(2) * sD / 16
-    assert abs(i[:, 2].mean() - r[:, 2].mean()) < tol, (i[:, 2].mean(), r[:, 2].mean(), tol)
+    _modes_agree_in_mean(r, i)
     if D < 1e-3:
         assert 0.8 < i[:, 3].mean() / r[:, 3].mean() < 1.25
+
+
+@pytest.mark.parametrize("objective,dz", [("zeiss_20x_0.5", 0.0), ("zeiss_40x_0.6", 3e-6)])
+def test_ideal_mode_matches_render_mode_at_20x_and_out_of_focus(objective, dz):
+    """The defocus gain table D_gain(dz) holds the in-focus gain error (0.80 at 20x, gain_error
+    -0.195); the ideal mode applies it relative to focus.  Counted twice, the 20x ideal camera
+    read D = 0.1 as 0.0645 where the render mode reads 0.080."""
+    r = _camera_errors("render", "brightfield", 0.1, 100, seed=3, objective=objective, dz=dz)
+    i = _camera_errors("ideal", "brightfield", 0.1, 300, seed=4, objective=objective, dz=dz)
+    _modes_agree_in_mean(r, i)
 
 
 def _held_D(fidelity, y, n, seed, D=0.022):

@@ -50,7 +50,8 @@ the true one times a gain g(dz) < 1 (first order: 1 - s^2/R^2 with s^2 = rho^2/4
 variance, which underestimates the rendered loss), and beyond a few um the cell is lost.
 Both are measured in render mode at D = 0.03 (a resting cell) on ``DZ_GRID``: g(dz) =
 <D_x measured>/D_x true and the found fraction; the ideal mode multiplies the true tensor
-by g(|dz|) and finds the cell where the found fraction is >= 1/2.  Not modelled: the
+by g(|dz|) / g(0) (g(0) is the in-focus gain error, which the sampling adds on its own) and
+finds the cell where the found fraction is >= 1/2.  Not modelled: the
 defocus's extra noise, motion-blur biases, outliers.
 """
 from __future__ import annotations
@@ -232,7 +233,14 @@ class NoiseModel:
         return float(np.interp(abs(dz), self.e["dz"], self.e["found_fraction_dz"], right=0.0)) >= 0.5
 
     def gain(self, dz: float) -> float:
-        return float(np.interp(abs(dz), self.e["dz"], self.e["D_gain"])) if self.has_defocus else 1.0
+        """Defocus gain relative to the in-focus one: the calibration's D_gain(dz) is the render
+        mode's whole <D_x measured> / D_x, whose in-focus part (1 + gain_error, or the exact
+        lattice error) :meth:`measure` adds itself; taking D_gain(dz) as it stands counted it
+        twice (-0.76e-3 at D = 0.1 for 40x / 60 fps brightfield, 1 - 0.80 (1 - 0.195) = 36 %
+        instead of 20 % of D at 20x)."""
+        if not self.has_defocus:
+            return 1.0
+        return float(np.interp(abs(dz), self.e["dz"], self.e["D_gain"])) / self.e["D_gain"][0]
 
     def _at(self, key: str, D: float) -> float:
         return float(np.interp(D, self.grid, self.e[key]))
