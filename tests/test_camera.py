@@ -125,10 +125,42 @@ def test_ideal_mode_matches_render_mode_in_mean_and_spread(contrast, D):
 def test_ideal_mode_matches_render_mode_at_20x_and_out_of_focus(objective, dz):
     """The defocus gain table D_gain(dz) holds the in-focus gain error (0.80 at 20x, gain_error
     -0.195); the ideal mode applies it relative to focus.  Counted twice, the 20x ideal camera
-    read D = 0.1 as 0.0645 where the render mode reads 0.080."""
+    read D = 0.1 as 0.0645 where the render mode reads 0.080.  At 20x the measured radius is
+    11.5 % high: the gain correction must map it back before it looks up k(R) (read at the
+    measured radius, the corrected render mode was 7 % low while the ideal mode was not)."""
     r = _camera_errors("render", "brightfield", 0.1, 100, seed=3, objective=objective, dz=dz)
     i = _camera_errors("ideal", "brightfield", 0.1, 300, seed=4, objective=objective, dz=dz)
     _modes_agree_in_mean(r, i)
+
+
+def _signed_D_error(contrast, R, D, n, seed):
+    """Signed D errors of n render-mode frames of one camera (gain-corrected outputs) of a cell
+    of radius R, deformation D along x, at a fresh sub-pixel position per frame (a 128 px ROI,
+    as calibrated: in 64 px an 8 um cell's outline nears the edge and reads 1.4 % low)."""
+    a, b = axes_for(D, R)
+    cam = Camera("cam", camera="bench_60fps", contrast=contrast, seed=seed, roi_width=128, roi_height=128)
+    e = []
+    for k in range(n):
+        dx, dy = np.random.default_rng(k).uniform(-1, 1, 2) * cam.renderer.p
+        cam.set_inputs({"x": dx, "y": dy, "a": a, "b": b, "angle": 0.0})
+        cam.sample(k * cam.sample_period, cam.u.copy())
+        e.append(cam.queue.popleft()[2]["D_meas"] - D)
+    return np.array(e)
+
+
+@pytest.mark.parametrize("contrast,R,D", [
+    ("brightfield", 3.5e-6, 0.1),
+    pytest.param("brightfield", 3.5e-6, 0.03, marks=pytest.mark.slow),
+    pytest.param("brightfield", 5e-6, 0.1, marks=pytest.mark.slow),
+    pytest.param("brightfield", 8e-6, 0.1, marks=pytest.mark.slow),
+    pytest.param("fluorescent", 4e-6, 0.1, marks=pytest.mark.slow)])
+def test_the_gain_corrected_D_is_unbiased_across_cell_sizes(contrast, R, D):
+    """Against the true D of the rendered cell: mean error within 3 standard errors plus the
+    background's fixed pattern (sigma_D / sqrt(256)).  The uncorrected contour reads a 3.5 um
+    cell ~5 % low at 40x (k(R), components.camera.noise_model): 5e-3 at D = 0.1, ~50 s.e."""
+    e = _signed_D_error(contrast, R, D, 120, seed=11)
+    tol = 3 * e.std() / math.sqrt(len(e)) + 3 * e.std() / 16
+    assert abs(e.mean()) < tol, (e.mean(), tol)
 
 
 def _held_D(fidelity, y, n, seed, D=0.022):

@@ -29,7 +29,12 @@ mode's outliers.
 Deformation outputs (both modes, one estimator): ``D_meas`` is the thesis's signed D along
 the flow axes, (X - Y)/(X + Y) with X along the outlet axis (image_analysis step 9); the
 unsigned (a - b)/(a + b) is ``D_abs`` and the orientation ``angle_meas`` (secondary: D_abs is
-Rayleigh-biased, mean 1.25 sigma_D, at D ~ 0).  Background: the mean of
+Rayleigh-biased, mean 1.25 sigma_D, at D ~ 0).  With ``gain_correction`` (default) the
+measured radius sqrt(a b) is mapped to the true one through its calibrated bias and both D
+are divided by the contour's calibrated gain 1 + k(R) there (noise_model.ContourGain:
+k = -9.6 / -2.2 / -0.5 % at R = 3 / 4 / 5 um, 40x brightfield; -19.5 % at 5 um with the 20x),
+the axes following, so that D_meas is unbiased across cell sizes; a set-up without a
+calibration is not corrected.  Background: the mean of
 ``background_frames`` cell-free frames (default 256: its fixed pattern, sigma_D / sqrt(N_bg)
 in D, is ~4.5e-4 fluorescent / 6.5e-5 brightfield at 60 fps; a per-cell zero-flow baseline
 removes it, components.studies.classify).
@@ -58,6 +63,7 @@ from components.camera import noise_model
 from components.camera.image_analysis import Measurement, analyse, analysis_window
 from components.camera.optics import Objective
 from components.camera.render import CellState, Renderer, SceneParams, SensorParams
+from components.cell.reduced import axis_deformation
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -112,6 +118,8 @@ class Camera(DiscreteComponent):
         parameter("shape_method", "", "contour", "contour | moments (image_analysis)", type="string"),
         parameter("sigma_denoise", "px", 2.0, "Gaussian denoising (anti-alias) before the contour", min=0.0, max=6.0),
         parameter("phi_cell", "1/(s*m^2)", 0.0, "fluorescent cell photon rate (0 = default)", min=0.0, max=1e24),
+        parameter("gain_correction", "", 1.0, "1 = divide D by the contour's calibrated gain "
+                  "1 + k(R) at the measured radius (noise_model.ContourGain)", min=0.0, max=1.0),
         parameter("seed", "", 0.0, "noise seed", min=0, max=4294967295),
         parameter("keep_last", "", 0.0, "keep the last N frames (render mode)", min=0.0, max=1e6),
         parameter("keep_every", "", 0.0, "keep every k-th frame (render mode, 0 = none)", min=0.0, max=1e6),
@@ -168,6 +176,8 @@ class Camera(DiscreteComponent):
         self.renderer = make_renderer(p.objective, p.camera, p.contrast, self.exposure, (W, H),
                                       (p.roi_x, p.roi_y), p.z_focus, scene=scene)
         self.rng = np.random.default_rng(int(p.seed))
+        self.calibration = noise_model.load(noise_model.noise_key(p.objective, p.camera, p.contrast))
+        self.contour_gain = noise_model.ContourGain(self.calibration)
         self.background = None
         if p.fidelity == "render":
             self.background = self.renderer.background_frame(self.rng, int(p.background_frames))
@@ -188,7 +198,7 @@ class Camera(DiscreteComponent):
 
     def _noise_model(self) -> noise_model.NoiseModel:
         key = noise_model.noise_key(self.p.objective, self.p.camera, self.p.contrast)
-        entry = noise_model.load(key)
+        entry = self.calibration
         if entry is None:
             raise ParameterError("fidelity", "ideal", f"no noise calibration for {key} in "
                                  f"{noise_model.NOISE_FILE.name}; run python -m components.camera.noise_model")
@@ -219,7 +229,19 @@ class Camera(DiscreteComponent):
                 self.renderer.scene.z_focus = z      # the operator focuses on the arriving cell
                 self.focused = True
             meas = self._render(cell, t_mid) if self.p.fidelity == "render" else self._ideal(cell)
+            if meas is not None and self.p.gain_correction:
+                meas = self._gain_corrected(meas)
         self.queue.append((t_k + self.latency, t_mid, meas))
+
+    def _gain_corrected(self, m: dict) -> dict:
+        """The measurement with its radius mapped to the true one and D divided by the
+        contour's calibrated gain at that radius (module docstring, Deformation outputs)."""
+        cg = self.contour_gain
+        R = cg.true_radius(math.sqrt(m["a_meas"] * m["b_meas"]))
+        D_abs = min(m["D_abs"] / (1.0 + cg.k(R)), 0.999)
+        a, b = noise_model.axes_for(D_abs, R)
+        return {**m, "D_abs": D_abs, "a_meas": a, "b_meas": b,
+                "D_meas": axis_deformation(a, b, m["angle_meas"])}
 
     def _render(self, cell: CellState, t_mid: float) -> dict | None:
         r = self.renderer

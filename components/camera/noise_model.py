@@ -29,6 +29,15 @@ fitted ellipse; so both modes share one estimator, and at D = 0 the unsigned val
 Rayleigh distributed in both.  sigma, bias are interpolated linearly in D between grid
 points and held beyond D = 0.1.
 
+Cell size (``--radius``, merged into the same entries).  The contour's gain error grows fast as
+the cell shrinks against the blur: k(R) at D = 0.1 (``R_gain``, ``gain_error_R``; rendered as
+above, 200 frames per radius) is -9.6 / -2.2 / -0.5 / -0.04 % at R = 3 / 4 / 5 / 7 um for 40x /
+60 fps brightfield, -14 / -4.6 / -2.4 / -0.7 % fluorescent, -57 / -19.5 / -4.2 % at 3 / 5 / 7 um
+with the 20x / 0.5.  The sampling uses k(R), interpolated in R
+(:class:`ContourGain`); the measured radius's bias is tabulated with it and sampled too.  The
+camera maps the measured radius back to the true one and divides its D outputs by 1 + k(R)
+(the calibrated estimator, components.camera.camera).
+
 Pixel lattice (``--lattice``, merged into the same entries).  Part of the error is not noise: the
 contour of a noise-free frame misses the true D by an amount that depends on where the outline
 falls on the pixel grid (sub-pixel position, D, orientation): with the 2 px anti-alias filter
@@ -167,6 +176,69 @@ def lattice_sigma(renderer, n_frames: int = 64, seed: int = 0, R: float = 5e-6, 
     return {"sigma_lattice_par": par, "sigma_lattice_perp": perp}
 
 
+R_GRID = (3e-6, 3.5e-6, 4e-6, 4.5e-6, 5e-6, 6e-6, 7e-6, 8e-6, 10e-6)
+
+
+def radius_gain(renderer, n_frames: int = 200, seed: int = 0, D: float = 0.1, R_grid=R_GRID) -> dict:
+    """The contour's gain error k(R) = <e_par> / D of a cell of deformation D against its radius,
+    rendered at random sub-pixel positions and orientations (module docstring)."""
+    rng = np.random.default_rng(seed)
+    k, se, r_rel = [], [], []
+    for R in R_grid:
+        e = rendered_errors(renderer, D, n_frames, rng, R)
+        ok = len(e) >= n_frames // 2
+        k.append(float(e[:, 2].mean()) / D if ok else 0.0)
+        se.append(float(e[:, 2].std() / math.sqrt(max(len(e), 1))) / D)
+        r_rel.append(float(e[:, 4].mean()) if ok else 0.0)
+    return {"R_gain": list(R_grid), "gain_error_R": k, "gain_error_R_se": se, "radius_error_R": r_rel}
+
+
+class ContourGain:
+    """The contour's calibrated size errors of a calibration entry, against the true radius R:
+    the D gain 1 + k(R) (mean measured D / true D) and the radius bias (mean measured radius
+    R_m(R) = R (1 + b(R)): +5.3 % at R = 3 um with the 40x, +11.5 % at 5 um with the 20x).
+    Monotone cubic (PCHIP) in R over the radius table (k falls roughly as R^-5 below 6 um, so a
+    linear interpolation would over-correct between grid points), held beyond it; the one
+    R = 5 um value without a table; no error without a calibration."""
+
+    def __init__(self, entry: dict | None):
+        from scipy.interpolate import PchipInterpolator
+
+        self.table = None
+        self.k0 = 0.0
+        if entry and "R_gain" in entry:
+            R = np.asarray(entry["R_gain"], float)
+            Rm = R * (1.0 + np.asarray(entry["radius_error_R"], float))
+            if np.any(np.diff(Rm) <= 0):
+                raise ValueError("measured radius not increasing with the true one in the calibration")
+            self.table = (PchipInterpolator(R, entry["gain_error_R"]), PchipInterpolator(R, Rm),
+                          PchipInterpolator(Rm, R), (R[0], R[-1]), (Rm[0], Rm[-1]))
+        elif entry and "D" in entry:
+            self.k0 = float(entry["gain_error"])
+
+    def k(self, R: float) -> float:
+        """Gain error of the contour's D for a cell of true radius R."""
+        if self.table is None:
+            return self.k0
+        return float(self.table[0](np.clip(R, *self.table[3])))
+
+    def measured_radius(self, R: float) -> float:
+        """Mean measured radius of a cell of true radius R."""
+        if self.table is None:
+            return R
+        lo, hi = self.table[3]
+        Rc = min(max(R, lo), hi)
+        return float(self.table[1](Rc)) * R / Rc
+
+    def true_radius(self, R_measured: float) -> float:
+        """The true radius whose mean measured radius is R_measured (the inverse map)."""
+        if self.table is None:
+            return R_measured
+        lo, hi = self.table[4]
+        Rc = min(max(R_measured, lo), hi)
+        return float(self.table[2](Rc)) * R_measured / Rc
+
+
 def defocus_gain(renderer, n_frames: int = 60, seed: int = 0, R: float = 5e-6, D: float = 0.03,
                  dz_grid=DZ_GRID) -> dict:
     """Rendered D gain and found fraction of a cell of deformation D along x against defocus."""
@@ -221,6 +293,7 @@ class NoiseModel:
         self.rng = rng
         self.usable = "D" in entry
         self.lattice = lattice if "sigma_lattice_par" in entry else None
+        self.contour_gain = ContourGain(entry)
         if self.usable:
             self.grid = np.asarray(entry["D"], float)
             self.fixed = rng.normal(size=2) / math.sqrt(max(background_frames, 1))
@@ -259,7 +332,7 @@ class NoiseModel:
         g = self.rng.normal(size=5)
         sig0 = self._at("sigma_par", 0.0)
         exact = self.lattice is not None and dz == 0.0     # in focus: the lattice error exactly
-        e_par = (0.0 if exact else self.e["gain_error"] * D) + self._white("sigma_par", D, exact) * g[0]
+        e_par = (0.0 if exact else self.contour_gain.k(math.sqrt(a * b)) * D) + self._white("sigma_par", D, exact) * g[0]
         e_perp = self._white("sigma_perp", D, exact) * g[1]
         c, s = math.cos(2 * phi), math.sin(2 * phi)
         lx, ly = self.lattice(x, y, a, b, phi) if exact else (0.0, 0.0)   # holds the gain error
@@ -267,7 +340,7 @@ class NoiseModel:
         d1 = D * s + s * e_par + c * e_perp + sig0 * self.fixed[1] + ly
         Dm = min(math.hypot(d0, d1), 0.999)
         ang = 0.5 * math.atan2(d1, d0)
-        r = math.sqrt(a * b) * (1 + self.e["sigma_r_rel"] * g[2])
+        r = self.contour_gain.measured_radius(math.sqrt(a * b)) * (1 + self.e["sigma_r_rel"] * g[2])
         am, bm = axes_for(Dm, r)
         return {"x_meas": x + self.e["sigma_x"] * g[3], "y_meas": y + self.e["sigma_y"] * g[4],
                 "D_meas": axis_deformation(am, bm, ang), "D_abs": Dm, "a_meas": am, "b_meas": bm,
@@ -307,27 +380,28 @@ def load(key: str) -> dict | None:
 
 
 def calibrate(n_frames: int = 300, seed: int = 0, path: Path = NOISE_FILE, defocus: bool = False,
-              lattice: bool = False) -> dict:
-    """Calibrate every objective / camera / contrast; ``defocus`` (``lattice``) adds the defocus
-    (pixel-lattice) tables to the existing file's entries instead."""
+              lattice: bool = False, radius: bool = False) -> dict:
+    """Calibrate every objective / camera / contrast; ``defocus`` (``lattice``, ``radius``) adds
+    the defocus (pixel-lattice, cell-size) tables to the existing file's entries instead."""
     from components.camera.camera import load_catalogue, make_renderer
     cat = load_catalogue()
-    models = json.loads(path.read_text())["models"] if defocus or lattice else {}
+    extra = "defocus" if defocus else "lattice" if lattice else "radius" if radius else None
+    tables = {"defocus": lambda r: defocus_gain(r, max(n_frames // 5, 20), seed),
+              "lattice": lambda r: lattice_sigma(r, 64, seed),
+              "radius": lambda r: radius_gain(r, max(n_frames * 2 // 3, 20), seed)}
+    models = json.loads(path.read_text())["models"] if extra else {}
     for cam in cat["cameras"]:
         for obj in cat["objectives"]:
             for contrast in ("fluorescent", "brightfield"):
                 key = noise_key(obj, cam, contrast)
                 r = make_renderer(obj, cam, contrast)
-                if lattice:
-                    if "D" in models.get(key, {}):
-                        models[key].update(lattice_sigma(r, 64, seed))
-                elif not defocus:
+                if extra is None:
                     models[key] = calibrate_one(r, n_frames, seed)
                 elif "D" in models.get(key, {}):
-                    models[key].update(defocus_gain(r, max(n_frames // 5, 20), seed))
+                    models[key].update(tables[extra](r))
     cmd = f"python -m components.camera.noise_model --frames {n_frames} --seed {seed}"
-    if defocus or lattice:
-        cmd = json.loads(path.read_text())["command"] + f"; {cmd} --{'lattice' if lattice else 'defocus'}"
+    if extra:
+        cmd = json.loads(path.read_text())["command"] + f"; {cmd} --{extra}"
     out = {"command": cmd,
            "description": "render-mode errors of an in-focus cell at rest, R = 5 um, at each D of 'D' "
                           "(random sub-pixel position and orientation; 256-frame backgrounds, a fresh "
@@ -336,7 +410,9 @@ def calibrate(n_frames: int = 300, seed: int = 0, path: Path = NOISE_FILE, defoc
                           "sigma_y (m); relative size error sigma_r_rel; with --defocus: D_gain and "
                           "found_fraction_dz of a D = 0.03 cell at defocus dz (m); with --lattice: "
                           "sigma_lattice_par, sigma_lattice_perp, the noise-free error's spread over sub-pixel "
-                          "positions and orientations",
+                          "positions and orientations; with --radius: gain_error_R (+- gain_error_R_se), the "
+                          "mean parallel error / D of a D = 0.1 cell of radius R_gain (m), and radius_error_R, "
+                          "its mean relative radius error",
            "models": models}
     path.write_text(json.dumps(out, indent=1))
     return out
@@ -348,6 +424,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--defocus", action="store_true", help="add the defocus gain tables to the file")
     ap.add_argument("--lattice", action="store_true", help="add the pixel-lattice tables to the file")
+    ap.add_argument("--radius", action="store_true", help="add the gain-error-against-radius tables to the file")
     ap.add_argument("--bias-table", action="store_true", help="print the signed / unsigned D bias table")
     args = ap.parse_args(argv)
     if args.bias_table:
@@ -357,7 +434,7 @@ def main(argv=None) -> int:
             print(f"| {r['contrast']} | {r['D']:g} | {r['n']} | {r['signed_bias']:+.2e} | {r['se']:.1e} | "
                   f"{r['sigma']:.2e} | {r['unsigned_bias']:+.2e} |")
         return 0
-    out = calibrate(args.frames, args.seed, defocus=args.defocus, lattice=args.lattice)
+    out = calibrate(args.frames, args.seed, defocus=args.defocus, lattice=args.lattice, radius=args.radius)
     for k, v in out["models"].items():
         print(k, {kk: ([f"{x:.3g}" for x in vv] if isinstance(vv, list) else vv) for kk, vv in v.items()})
     return 0
