@@ -26,6 +26,11 @@ integrate these together (model-exchange view, FMI 2 ME).  Optional, for those m
 * ``next_event_time(t)`` (time events: sample instants, profile breakpoints): the solver
   stops there, so a discontinuity of f is never stepped over; ``time_event(t, x, u) -> x_new``
   re-sets a discrete part of the state that changes at such an instant (a stepper's count).
+  The hybrid master also calls it at every event at which the block's inputs from outside
+  changed (fmi2NewDiscreteStates after inputs set in event mode: the transport's release), so
+  it must re-set only what is due at t.
+* ``discrete_state()``: the modes (values constant between events) a CasADi form reads as its
+  fourth argument; a state or time event may change them (the transport's phase).
 * ``held_inputs() -> {input name: T}`` (a DAC's zero-order hold, FMI 3 clocked inputs): the
   component takes that input only at the instants k T and holds it in between; the hybrid
   master feeds its continuous form the value latched at the last k T.
@@ -104,6 +109,8 @@ class Component(ABC):
 
     variables: ClassVar[tuple[Variable, ...]] = ()
     can_rollback: ClassVar[bool] = True
+    #: attributes that are caches, not state: left out of ``get_state`` snapshots
+    not_state: ClassVar[tuple[str, ...]] = ()
     sample_period: float | None = None
 
     def __init__(self, name: str = "component", **parameters):
@@ -228,7 +235,8 @@ class Component(ABC):
     # ---- rollback -------------------------------------------------------------------
     def get_state(self):
         """A snapshot of everything that evolves (fmi2GetFMUstate)."""
-        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k != "p"})
+        skip = ("p",) + self.not_state
+        return copy.deepcopy({k: v for k, v in self.__dict__.items() if k not in skip})
 
     def set_state(self, state) -> None:
         """Restore a snapshot taken by :meth:`get_state` (fmi2SetFMUstate)."""
@@ -296,8 +304,14 @@ class ContinuousComponent(Component):
         """Inputs sampled and held every T seconds (name -> T; module docstring); none by default."""
         return {}
 
+    def discrete_state(self) -> np.ndarray:
+        """Values that change only at events (a mode, a latched count): a CasADi form with a
+        fourth argument d, f(t, x, u, d), receives them; none by default."""
+        return _NO_INDICATORS
+
     def casadi_form(self):
-        """The continuous form as a CasADi Function f(t, x, u) -> (dx/dt, y) (SX), or None.  When every continuous component of a hybrid run gives one, the master composes
+        """The continuous form as a CasADi Function f(t, x, u) -> (dx/dt, y) (SX), or None
+        (f(t, x, u, d) with d = ``discrete_state()`` for a component with modes).  When every continuous component of a hybrid run gives one, the master composes
         them over the connections into one compiled right-hand side with its exact Jacobian."""
         return None
 

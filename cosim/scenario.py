@@ -55,6 +55,7 @@ class MasterSpec(_Strict):
     loop_solver: Literal["fixed_point", "newton"] | None = None
     compiled: bool | None = None
     jit: bool | None = None
+    co_simulate: list[str] | None = None
 
     @field_validator("step", "min_step", "max_step", mode="before")
     @classmethod
@@ -63,7 +64,7 @@ class MasterSpec(_Strict):
 
     def master_options(self) -> dict:
         return {k: getattr(self, k) for k in ("tolerance", "atol", "min_step", "max_step", "base", "control",
-                                              "rates", "method", "rtol", "compiled", "jit") if getattr(self, k) is not None}
+                                              "rates", "method", "rtol", "compiled", "jit", "co_simulate") if getattr(self, k) is not None}
 
 
 class ComponentSpec(_Strict):

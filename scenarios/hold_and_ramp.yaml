@@ -17,7 +17,7 @@ description: >
 assembly: components.device:STRETCHER
 duration: 13 s
 seed: 0
-master: {type: hybrid, step: 2 ms, tolerance: 1e-3}   # transport and cell at 2 ms: 0.018 um RMS from the reference, 5 ms 0.61 um (BENCHMARKS.md, issue 14 session 6)
+master: {type: hybrid, step: 50 ms, tolerance: 1e-3}   # transport and cell co-integrated, steps at events: 0.015 um RMS from the reference against 0.019 um co-simulated at 2 ms, 2.2-2.7x faster (BENCHMARKS.md, issue 14 session 7)
 components:
   valve_right:
     parameters: {resistance_factor: 0.005}

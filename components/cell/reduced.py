@@ -110,6 +110,14 @@ its long axis towards the outlet axis at ~2 D_0 e (e.g. 3 rad/s at D_0 = 0.03, e
 so its signed D along x changes by up to 2 D_0 without any deformation; the rotation-invariant
 |h| (the unsigned D) does not.  Vorticity is added by operator splitting (first order).
 
+Continuous form (hybrid and monolithic masters)
+-----------------------------------------------
+The same equations as an ODE with states X = (h_x, h_y, phi_r) (``derivatives``/``outputs``,
+one CasADi expression, ``casadi_form``): dh/dt as above with the coefficients at the current
+|h| (not frozen over a step), dphi_r/dt = omega/2 - lambda e sin 2phi_r.  The hybrid master
+integrates it with the chip's states by its implicit solver (the relaxation time eta/G ~ 3 us
+is stiff; Radau is L-stable); ``do_step`` keeps the exact frozen-coefficient update above.
+
 Assumptions: massless cell, Stokes flow, homogeneous (elliptical) deformation, the cell at
 the stagnation point (walls only through f(F)).
 """
@@ -123,7 +131,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from cosim.component import Component, ParameterError
+from cosim.component import ContinuousComponent, ParameterError
 from cosim.variables import input, output, parameter
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -248,8 +256,11 @@ def steady_D(Ca, k1: float = 0.0, k2: float = 0.0, gamma_ratio: float = 0.0,
     return out if np.ndim(Ca) else float(out[0])
 
 
-class ReducedCell(Component):
+class ReducedCell(ContinuousComponent):
     """Shape ODE of a 2D neo-Hookean cell at the stagnation point (module docstring)."""
+
+    states = ("h_x", "h_y", "phi_rest")
+    not_state = ("_form",)
 
     variables = (
         parameter("cell_type", "", "fibroblast_3T3", "catalogue entry (components/data/cell_types.yaml) "
@@ -311,6 +322,63 @@ class ReducedCell(Component):
         self.s_rest = math.atanh(p.D_rest)
         self.lam = 2.0 * p.D_rest / (1.0 + p.D_rest ** 2)
         self.phi_rest = float(p.angle_rest)
+        self._form = None
+
+    # ---- state vector of the continuous form (h, phi_rest) ----------------------------
+    @property
+    def x(self) -> np.ndarray:
+        return np.array([self.h[0], self.h[1], self.phi_rest])
+
+    @x.setter
+    def x(self, value) -> None:
+        self.h = np.array([float(value[0]), float(value[1])])
+        self.phi_rest = float(value[2])
+
+    def state_nominal(self) -> np.ndarray:
+        """h on the scale of 2 Ca at e = 1 1/s (D ~ 1e-5 .. 1e-2 in water), the angle on 1 rad."""
+        return np.array([max(2e-6, self.tau * self.slope)] * 2 + [1.0])
+
+    def casadi_form(self):
+        """f(t, x, u) -> (dx/dt, y), the continuous form (module docstring) as CasADi SX."""
+        import casadi as ca
+        t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 3), ca.SX.sym("u", 2)
+        p = self.p
+        e, omega = u[0], u[1]
+        h0, h1, phi = x[0], x[1], x[2]
+        s = ca.sqrt(h0 * h0 + h1 * h1 + 1e-60)    # + 1e-60: a finite Jacobian at h = 0
+        ss = ca.fmax(s, 1e-8)                      # Sigma(s)/s is smooth; its s -> 0 limit below
+        sc2 = ca.fmin(s, S_CLAMP) ** 2
+        over_s = self.G * ca.sinh(2.0 * ss) / (2.0 * ss) * (1.0 + self.k1 * sc2) / (1.0 + self.k2 * sc2)
+        if p.Gamma:
+            root = ca.sqrt(6.0 * ca.cosh(2.0 * ss) + 10.0)
+            over_s += p.Gamma * math.pi * (6.0 * ca.sinh(ss) - 6.0 * ca.sinh(2.0 * ss) / root) / ss \
+                / (4.0 * math.pi * self.R)
+        alpha0 = (self.G + 0.75 * p.Gamma / self.R) / p.eta
+        m = 1.0 + self.m1 * s * s
+        alpha = ca.if_else(s < 1e-8, alpha0, over_s / p.eta) / m
+        beta = self.slope / m
+        dphi = 0.5 * omega - self.lam * e * ca.sin(2.0 * phi) if self.lam else 0.0 * phi
+        dx = ca.vertcat(beta * e - alpha * h0 - omega * h1, -alpha * h1 + omega * h0, dphi)
+        g0 = h0 + self.s_rest * ca.cos(2.0 * phi)
+        g1 = h1 + self.s_rest * ca.sin(2.0 * phi)
+        st = ca.sqrt(g0 * g0 + g1 * g1)
+        angle = ca.if_else(st > 0, 0.5 * ca.atan2(g1, g0), 0.0)
+        a, b = self.R * ca.exp(st), self.R * ca.exp(-st)
+        c2, s2 = ca.cos(angle) ** 2, ca.sin(angle) ** 2
+        X, Y = ca.sqrt(a * a * c2 + b * b * s2), ca.sqrt(a * a * s2 + b * b * c2)
+        y = ca.vertcat(ca.tanh(st), angle, a, b, (X - Y) / (X + Y))
+        return ca.Function(f"{self.name}_equations", [t, x, u], [dx, y], ["t", "x", "u"], ["dx", "y"])
+
+    def _numeric_form(self):
+        if self._form is None:
+            self._form = self.casadi_form()
+        return self._form
+
+    def derivatives(self, t, x, u):
+        return np.asarray(self._numeric_form()(t, x, u)[0], float).ravel()
+
+    def outputs(self, t, x, u):
+        return np.asarray(self._numeric_form()(t, x, u)[1], float).ravel()
 
     # ---- model pieces --------------------------------------------------------------
     def sigma(self, s: float) -> float:
@@ -390,6 +458,7 @@ class ReducedCell(Component):
         return k * math.pi + math.atan(math.tan(p) * math.exp(-2.0 * self.lam * e * dt))
 
     def _update_outputs(self):
+        """The exact step's outputs (the continuous form's ``outputs`` give the same)."""
         h0, h1 = float(self.h[0]), float(self.h[1])
         if self.s_rest:
             h0 += self.s_rest * math.cos(2 * self.phi_rest)

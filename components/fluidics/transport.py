@@ -55,6 +55,21 @@ renders the defocus z - z_focus (components/camera: D shrinks by ~13-25 % at 5 u
 z enters the arm speed through f(x, z): a cell off the mid-plane is slower
 (section 5.1.6: "the fastest moving fibroblasts are in the middle of the channel").
 
+Continuous form (hybrid master)
+-------------------------------
+The same phases as an ODE in the state X = (x, y, z) with the phase a discrete state
+(``discrete_state``: phase, time of flight, resting on a wall), the right-hand sides above
+(arm: dy/dt = -V g(y/W) with the FEM profile g as the same PCHIP; saddle: dx/dt = k e (x - xs),
+dy/dt = -k e (y - ys), k = e(z)/e(0); outlet: dx/dt = +-V g(|x|/W); dz/dt = -v_s off the
+walls) and the phase changes as state events (``event_indicators``): y down to the hand-over
+point (the same search, on the current inputs), y through ``arrival_distance`` (the time of
+flight), |x - xs| up to W, |x| up to ``outlet_length``, z onto a wall.  The release is an
+input event (``time_event`` at the instant the ``release`` input rises through 0.5).  One
+CasADi expression gives ``derivatives``, ``outputs`` and ``casadi_form``, so the hybrid master
+co-integrates the cell's path with the chip by its error-controlled solver instead of feeding
+this component's exact step inputs interpolated over a communication step.  The arm phase's
+back-flow clamp (the cell held at the junction) is not in the continuous form.
+
 Sources: thesis 4.2 (T-junction 3 mm, 30 uL/min -> 1 mm/s in the 500 um arms), 5.1.6, 5.2;
 Bruus, Theoretical Microfluidics (2008) ch. 4; components/fluidics/crossslot_flow.py.
 """
@@ -65,7 +80,7 @@ import math
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from cosim.component import Component, ParameterError, Status
+from cosim.component import ContinuousComponent, ParameterError, Status
 from cosim.variables import input, output, parameter
 
 from components.fluidics.crossslot_flow import duct_velocity_ratio, load_coefficients
@@ -79,13 +94,30 @@ _VEL_DEPS = ("strain_rate", "x_stagnation", "y_stagnation", "q_arm_top")
 G_EARTH = 9.81
 
 
+def duct_ratio_sx(s, z, width, depth, nterms: int):
+    """``duct_velocity_ratio`` (components.fluidics.crossslot_flow, Bruus 2008 eq. 4.47) as a
+    CasADi expression of the lateral position s and depth z."""
+    import casadi as ca
+    h, w = depth, width
+    n = np.arange(1, 2 * nterms, 2, dtype=float)
+    q = h ** 3 * w / 12.0 * (1.0 - np.sum(192.0 * h / (np.pi ** 5 * n ** 5 * w) * np.tanh(n * np.pi * w / (2 * h))))
+    k, b = ca.DM(n * np.pi / h), ca.DM(n * np.pi * w / (2 * h))   # vector operations: few SX calls
+    a = k * ca.fabs(s)
+    ratio = ca.exp(a - b) * (1 + ca.exp(-2 * a)) / ca.DM(1 + np.exp(-2 * (n * np.pi * w / (2 * h))))
+    total = ca.sum1(ca.DM(1.0 / n ** 3) * (1.0 - ratio) * ca.sin(k * (z + h / 2.0)))
+    return total * float(4 * h ** 2 / np.pi ** 3 / (q / (w * h)))
+
+
 def stokes_settling_velocity(radius: float, delta_rho: float, eta: float) -> float:
     """Stokes sedimentation speed of a sphere, 2 a^2 drho g / (9 eta) (m/s, > 0 downwards)."""
     return 2.0 * radius ** 2 * delta_rho * G_EARTH / (9.0 * eta)
 
 
-class CellTransport(Component):
+class CellTransport(ContinuousComponent):
     """Centroid of one cell from the T-junction through the cross slot (module docstring)."""
+
+    states = ("x", "y", "z")
+    not_state = ("_form",)
 
     variables = (
         parameter("width", "m", 500e-6, "cross-slot arm width W (4.2)", min=1e-9, max=5e-3),
@@ -164,6 +196,7 @@ class CellTransport(Component):
         self._ymax = Y
         self.reset_cell()
         self._release_prev = 0.0
+        self._form = None
 
     def g(self, y):
         """Centreline profile at distance y (m) from the centre, 1 in the developed arm."""
@@ -189,6 +222,7 @@ class CellTransport(Component):
         self.px, self.py, self.pz = p.x0, p.junction_distance, p.z0
         self.t_release = float("nan")
         self.tof = float("nan")
+        self.resting = False
 
     def place(self, x, y, z=0.0, phase=SADDLE, t=None):
         """Put the cell somewhere (tests, scenarios starting mid-way)."""
@@ -382,6 +416,127 @@ class CellTransport(Component):
         self.px = sgn * float(self.tau_inv(min(tau1, self._tau[0])))
         return h
 
+    # ---- continuous form (module docstring) ------------------------------------------------
+    @property
+    def x(self) -> np.ndarray:
+        return np.array([self.px, self.py, self.pz])
+
+    @x.setter
+    def x(self, value) -> None:
+        self.px, self.py, self.pz = float(value[0]), float(value[1]), float(value[2])
+
+    def state_nominal(self) -> np.ndarray:
+        """Positions on the scale of 1 um (the trajectory is compared in um)."""
+        return np.full(3, 1e-6)
+
+    def discrete_state(self) -> np.ndarray:
+        """(phase, time-of-flight output, resting on a wall): constant between events."""
+        return np.array([float(self.phase), self.tof if math.isfinite(self.tof) else -1.0,
+                         1.0 if self.resting else 0.0])
+
+    def casadi_form(self):
+        """f(t, x, u, d) -> (dx/dt, y) as CasADi SX, d = ``discrete_state()``."""
+        import casadi as ca
+        t, X, u, d = ca.SX.sym("t"), ca.SX.sym("x", 3), ca.SX.sym("u", 5), ca.SX.sym("d", 3)
+        px, py, pz = X[0], X[1], X[2]
+        e, xs, ys, q = u[0], u[1], u[2], u[3]
+        phase, tof, resting = d[0], d[1], d[2]
+        W, H, a = float(self.W), float(self.H), float(self.p.cell_radius)
+
+        def g(r):
+            if self._g is None:
+                return 1.0
+            s_w = ca.fabs(r) / W        # the PCHIP's cubic on each interval, 1 beyond the table
+            knots, c = self._g.x, [ca.DM(row) for row in self._g.c]
+            lo, hi = ca.DM(knots[:-1]), ca.DM(knots[1:])
+            ds = s_w - lo
+            poly = ((c[0] * ds + c[1]) * ds + c[2]) * ds + c[3]
+            inside = (s_w >= lo) * ca.vertcat(s_w < hi[:-1], s_w <= hi[-1])
+            return ca.sum1(inside * poly) + 1.0 - ca.sum1(inside)
+
+        def arm_speed(lateral, depth):
+            lat = ca.fmin(ca.fmax(lateral, -0.5 * W + a), 0.5 * W - a)
+            zz = ca.fmin(ca.fmax(depth, -0.5 * H + a), 0.5 * H - a)
+            return q / (W * H) * duct_ratio_sx(lat, zz, W, H, 60)
+
+        if self._ez is None:
+            k = 1.0
+        else:
+            zt, et = self._ez
+            k = ca.pw_lin(ca.fmin(ca.fabs(pz) / H, float(zt[-1])), ca.DM(zt), ca.DM(et)) if len(zt) > 1 else float(et[0])
+        v_arm = arm_speed(px, pz) * g(py)
+        v_out = arm_speed(py, pz) * g(px) * ca.sign(px)
+        is_ = lambda ph: phase == ph  # noqa: E731
+        moving = ca.logic_or(ca.logic_or(is_(TRANSIT), is_(SADDLE)), is_(OUTLET))
+        dx = ca.if_else(is_(SADDLE), k * e * (px - xs), ca.if_else(is_(OUTLET), v_out, 0.0))
+        dy = ca.if_else(is_(SADDLE), -k * e * (py - ys), ca.if_else(is_(TRANSIT), -v_arm, 0.0))
+        dz = ca.if_else(ca.logic_and(moving, resting == 0), -self.v_settle, 0.0)
+        vx = ca.if_else(is_(SADDLE), e * (px - xs), ca.if_else(is_(OUTLET), v_out, 0.0))
+        vy = ca.if_else(is_(SADDLE), -e * (py - ys), ca.if_else(is_(TRANSIT), -v_arm, 0.0))
+        y = ca.vertcat(px, py, pz, vx, vy, phase, ca.if_else(is_(SADDLE), 1.0, 0.0), tof)
+        return ca.Function(f"{self.name}_equations", [t, X, u, d], [ca.vertcat(dx, dy, dz), y],
+                           ["t", "x", "u", "d"], ["dx", "y"])
+
+    def _numeric_form(self):
+        if self._form is None:
+            self._form = self.casadi_form()
+        return self._form
+
+    def derivatives(self, t, x, u):
+        return np.asarray(self._numeric_form()(t, x, u, self.discrete_state())[0], float).ravel()
+
+    def outputs(self, t, x, u):
+        return np.asarray(self._numeric_form()(t, x, u, self.discrete_state())[1], float).ravel()
+
+    def event_indicators(self, t, x, u):
+        """(hand-over, arrival, saddle exit, outlet end, wall): a phase change at a zero; 1 = off."""
+        px, py, pz = x
+        e, xs, ys, q, _ = u
+        z = np.ones(5)
+        if self.phase == TRANSIT:   # the hand-over point lies below ys + 2 W: searched only near it
+            far = py - (ys + 2.0 * self.W)
+            z[0] = far if far > 0.1 * self.W else py - max(
+                self._switch_point(self.arm_speed(q, px, pz), e * self.strain_factor(pz), ys), float(self._grid[0]))
+        if self.phase in (TRANSIT, SADDLE) and math.isnan(self.tof):
+            z[1] = py - self.y_arrive
+        if self.phase == SADDLE:
+            z[2] = self.W - abs(px - xs)
+        if self.phase == OUTLET:
+            z[3] = self.p.outlet_length - abs(px)
+        if self.phase in (TRANSIT, SADDLE, OUTLET) and self.v_settle and not self.resting:
+            z[4] = self._zlim() + math.copysign(pz, self.v_settle)
+        return z
+
+    def state_event(self, t, x, u, which):
+        x = np.array(x, float)
+        e, xs, ys, q, _ = u
+        if which[1]:
+            self.tof = t - self.t_release
+        if which[4]:
+            x[2] = math.copysign(self._zlim(), -self.v_settle)
+            self.resting = True
+        if which[0] and self.phase == TRANSIT:
+            self.phase = SADDLE
+        elif which[2] and self.phase == SADDLE:
+            x[0] = xs + math.copysign(self.W, x[0] - xs)
+            self.phase = OUTLET
+        elif which[3] and self.phase == OUTLET:
+            x[0] = math.copysign(self.p.outlet_length, x[0])
+            self.phase = GONE
+        return x
+
+    def time_event(self, t, x, u):
+        """The release: a rising edge of the ``release`` input puts a new cell at the junction."""
+        rel = u[4]
+        rising = rel >= 0.5 and self._release_prev < 0.5
+        self._release_prev = rel
+        if not rising:
+            return x
+        self.reset_cell()
+        self.phase = TRANSIT
+        self.t_release = t
+        return self.x
+
     # ---- outputs ----------------------------------------------------------------------
     def velocity(self):
         e, xs, ys, q, _ = self.u
@@ -404,7 +559,7 @@ class CellTransport(Component):
                      1.0 if self.phase == SADDLE else 0.0, tof]
 
     # ---- rollback (small state) --------------------------------------------------------
-    _STATE = ("px", "py", "pz", "phase", "t_release", "tof", "_release_prev", "t")
+    _STATE = ("px", "py", "pz", "phase", "t_release", "tof", "resting", "_release_prev", "t")
 
     def get_state(self):
         return ({k: getattr(self, k) for k in self._STATE}, self.u.copy(), self.du.copy(),

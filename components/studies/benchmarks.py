@@ -59,7 +59,8 @@ FLUIDIC_SIGNALS = ["chip.p_inlet", "chip.p_centre", "chip.p_valve_left", "chip.p
                    "valve_left.gap", "valve_right.gap"]
 HR_SIGNALS = ["chip.p_inlet", "chip.p_valve_left", "valve_left.gap", "valve_right.gap",
               "transport.x", "transport.y", "cell.D"]
-HR_HYBRID_STEP = 2e-3   # communication step of the co-simulation-only transport and cell (hold_and_ramp.yaml's)
+HR_HYBRID_STEP = 50e-3  # hold_and_ramp.yaml's: transport and cell co-integrated, the master steps at events (<= 50 ms)
+HR_COSIM_PARTS = "[transport, cell]"   # co-simulated by the CVODES rows (CVODES takes no state events) and the s6 default
 HR_FAST = ["components.camera.parameters.fidelity=ideal", "components.cell.type=components.cell.reduced:ReducedCell"]
 
 
@@ -108,7 +109,11 @@ def errors(arrays: dict, ref: dict, signals: list[str]) -> dict[str, float]:
     return out
 
 
-def master_override(kind: str, value: float, rates: dict | None, hybrid_step: float = 1e-3) -> str:
+def master_override(kind: str, value: float, rates: dict | None, hybrid_step: float = 1e-3,
+                    cvodes_co_simulate: str | None = None) -> str:
+    if kind == "hybrid_cvodes" and cvodes_co_simulate:   # the transport's phase changes are state events
+        return "master={type: hybrid, step: 2e-3 s, tolerance: %g, method: CVODES, co_simulate: %s}" % (
+            value, cvodes_co_simulate)
     if kind in ("hybrid", "hybrid_cvodes"):
         method = ", method: CVODES" if kind == "hybrid_cvodes" else ""
         return "master={type: hybrid, step: %r s, tolerance: %g%s}" % (hybrid_step, value, method)
@@ -140,7 +145,7 @@ def equal_error_time(rows: list[dict], target: float):
 
 def work_precision(case: str, scenario: Path, base: list[str], signals: list[str], reference: str,
                    steps: list[float], tolerances: list[float], rates: dict, log,
-                   hybrid_step: float = 1e-3) -> tuple[list[dict], dict]:
+                   hybrid_step: float = 1e-3, cvodes_co_simulate: str | None = None) -> tuple[list[dict], dict]:
     wall_ref, ref, err, out = run(scenario, base + [reference])
     if err:
         raise RuntimeError(f"{case}: reference run failed: {err}")
@@ -154,7 +159,8 @@ def work_precision(case: str, scenario: Path, base: list[str], signals: list[str
         for value in values:
             stats = {}
             try:
-                wall, arr, err, out = run(scenario, base + [master_override(m, value, rates, hybrid_step)])
+                wall, arr, err, out = run(scenario, base + [master_override(m, value, rates, hybrid_step,
+                                                                            cvodes_co_simulate)])
                 stats = out.stats
                 es = errors(arr, ref, signals) if not err else {s: math.inf for s in signals}
             except Exception as exc:  # noqa: BLE001 -- a failing master is a result
@@ -188,38 +194,44 @@ def cell_transient(quick: bool) -> dict:
     return out
 
 
-HR_REFERENCE = "master={type: hybrid, step: 1 ms, tolerance: 1e-5, jit: true}"   # of the real-time rows
+# of the real-time rows: transport and cell co-integrated at tolerance 1e-6, recorded every 1 ms (12 s: 0.0135 um RMS
+# from the session-6 reference, hybrid 1e-5 with transport and cell co-simulated at 1 ms; i14_s7/cointegrate_ideal.jsonl)
+HR_REFERENCE = "master={type: hybrid, step: 1 ms, tolerance: 1e-6, jit: true}"
 
 
 def trajectory_error(arrays: dict, ref: dict) -> dict:
-    """Cell trajectory against the reference: RMS of |(x, y) - (x, y)_ref| (um) over the
-    reference grid before the earlier end or loss of the two runs."""
+    """Cell trajectory against the reference: RMS of |(x, y) - (x, y)_ref| (um) at the run's
+    recorded instants (its communication points and events; the reference, recorded every
+    1 ms, interpolated there) before the earlier end or loss of the two runs.  At the run's
+    own instants, so that a run recorded per event (tens of ms apart) is not charged with the
+    error of interpolating its own record."""
     t_ref, t = ref["time"], arrays["time"]
-    d2 = sum((np.interp(t_ref, t, np.asarray(arrays[s], float)) - np.asarray(ref[s], float)) ** 2
+    d2 = sum((np.asarray(arrays[s], float) - np.interp(t, t_ref, np.asarray(ref[s], float))) ** 2
              for s in ("transport.x", "transport.y"))
     lost = [np.asarray(a["controller.lost"], float) for a in (arrays, ref)]
     ends = [float(tt[np.argmax(lo > 0)]) if np.any(lo > 0) else float(tt[-1]) for tt, lo in zip((t, t_ref), lost)]
-    sel = t_ref < min(ends)
+    sel = t < min(ends)
     return {"position_rms_um": float(np.sqrt(np.mean(d2[sel]))) * 1e6}
 
 
 def realtime(quick: bool, log) -> dict:
     """Real-time factors (device time / wall time of the simulation itself, summary.json's
-    ``device_time_s`` / ``wall_time_s``) of hold_and_ramp, ideal and rendered camera, for
-    Gauss-Seidel at 1 ms, the hybrid master (Radau, compiled, jit; at the main job's 2 ms and at
-    5 ms, whose transport step costs 0.6 um of cell trajectory) and the hybrid master with
-    CVODES at tolerance 3e-5 (its solver rtol 1e-6: on bench_fluidic_valve, 0.15 s, the setting
-    whose error equals Radau's at 1e-3), interleaved in this process,
-    each with its cell-trajectory error against HR_REFERENCE (the hybrid master at tolerance
-    1e-5 with transport and cell at 1 ms; Gauss-Seidel at 0.25 ms did not finish 12 s in 15 min
-    at load 10).  Both masters hold the valve command to the next 1 kHz DAC instant (the
+    ``device_time_s`` / ``wall_time_s``; and per CPU second, the master's ``cpu_time_s``) of
+    hold_and_ramp, ideal and rendered camera, for Gauss-Seidel at 1 ms, the hybrid master
+    (Radau, compiled, jit) as the main job runs it (transport and cell co-integrated, steps at
+    events, at most 50 ms apart), as session 6 ran it (transport and cell co-simulated at 2 ms)
+    and with CVODES at tolerance 3e-5 (transport and cell co-simulated at 2 ms: CVODES takes no
+    state events), interleaved in this process, each with its cell-trajectory error against
+    HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
     hybrid master through the valves' ``held_inputs``), so the reference is the same model."""
     dur = "duration=4 s" if quick else "duration=12 s"
     masters = {"reference": HR_REFERENCE,
                "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
                "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
-               "hybrid_5ms": "master={type: hybrid, step: 5 ms, tolerance: 1e-3, jit: true}",
-               "hybrid_cvodes": "master={type: hybrid, step: %r s, tolerance: 3e-5, method: CVODES}" % HR_HYBRID_STEP}
+               "hybrid_2ms_cosim": "master={type: hybrid, step: 2 ms, tolerance: 1e-3, jit: true, co_simulate: %s}"
+                                   % HR_COSIM_PARTS,
+               "hybrid_cvodes": "master={type: hybrid, step: 2 ms, tolerance: 3e-5, method: CVODES, co_simulate: %s}"
+                                % HR_COSIM_PARTS}
     out = {"setup": f"hold_and_ramp.yaml, {dur.split('=')[1]}, reference {HR_REFERENCE.split('=', 1)[1]}, "
                     f"load {'%.2f %.2f %.2f' % os.getloadavg()} at start"}
     for camera in ("ideal", "render"):
@@ -229,7 +241,10 @@ def realtime(quick: bool, log) -> dict:
             _, arr, err, o = run(SCEN / "hold_and_ramp.yaml", [dur, f"components.camera.parameters.fidelity={camera}", master])
             s = o.summary
             ref = arr if name == "reference" else ref
+            cpu = o.stats.get("cpu_time_s")
             row = {"realtime": s["device_time_s"] / s["wall_time_s"], "wall_s": s["wall_time_s"],
+                   "realtime_cpu": s["device_time_s"] / cpu if cpu else None, "cpu_s": cpu,
+                   "master_steps": o.stats["steps"], "solver_steps": o.stats.get("solver_steps"),
                    "device_s": s["device_time_s"], "error": err,
                    "capture_time_s": s.get("capture_time_s"), "loss_time_s": s.get("loss_time_s"),
                    "controller_position_rms_um": s.get("position_error_rms_um")}
@@ -446,6 +461,7 @@ def bench(quick: bool, out: Path, target: float, log=print, only: list[str] | No
             tolerances=[1e-2, 1e-3] if quick else [1e-2, 1e-3, 1e-4],
             rates={"pump_main": 4, "pump_cell": 4, "cell": 4},
             hybrid_step=HR_HYBRID_STEP,
+            cvodes_co_simulate=HR_COSIM_PARTS,
             signals=HR_SIGNALS,
             description="The whole device (ideal camera, reduced cell), shortened to fill, inject and capture. "
                         "The monolithic master cannot run it (transport, cell, camera and controller have no "
@@ -459,7 +475,8 @@ def bench(quick: bool, out: Path, target: float, log=print, only: list[str] | No
     for case, c in cases.items():
         try:
             r, m = work_precision(case, c["scenario"], c["base"], c["signals"], c["reference"], c["steps"],
-                                  c["tolerances"], c["rates"], log, c.get("hybrid_step", 1e-3))
+                                  c["tolerances"], c["rates"], log, c.get("hybrid_step", 1e-3),
+                                  c.get("cvodes_co_simulate"))
         except Exception as exc:  # noqa: BLE001
             log(f"{case}: not benchmarked: {exc}")
             meta[case] = {"description": c["description"] + f" NOT RUN: {exc}", "signals": c["signals"]}

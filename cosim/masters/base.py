@@ -23,13 +23,14 @@ class MasterStats:
     rollbacks: int = 0
     component_steps: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
+    cpu_time_s: float = 0.0   # process CPU time of the run (a shared machine's wall time includes waiting)
     terminated: str = ""   # who ended the run early and why (FMI terminate), else empty
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return {"steps": self.steps, "rejected_steps": self.rejected_steps,
                 "rollbacks": self.rollbacks, "component_steps": dict(self.component_steps),
-                "wall_time_s": self.wall_time_s, "terminated": self.terminated, **self.extra}
+                "wall_time_s": self.wall_time_s, "cpu_time_s": self.cpu_time_s, "terminated": self.terminated, **self.extra}
 
 
 class OscillationWatch:
@@ -126,7 +127,7 @@ class Master(ABC):
         A component that ends the simulation (:class:`SimulationTerminated`) ends the run at
         the last communication point it completed; ``stats.terminated`` says who and why.
         """
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         self.initialize(t0)
         t = t0
         if on_step:
@@ -141,6 +142,7 @@ class Master(ABC):
             self.stats.terminated = str(exc)
         finally:
             self.stats.wall_time_s += time.perf_counter() - start
+            self.stats.cpu_time_s += time.process_time() - cpu
         return self.stats
 
     # ---- shared pieces ----------------------------------------------------------------

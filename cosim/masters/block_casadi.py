@@ -15,6 +15,10 @@ conversions).  ``jit`` compiles them to machine code with the system C compiler 
 at set-up; ~5x faster evaluation than the SX virtual machine).  A block with an algebraic loop
 or a component without a form is not composed (``compose`` returns None): the master then
 uses the component-by-component numpy path.
+
+A form with a fourth argument, f(t, x, u, d), takes the component's ``discrete_state()`` (a
+mode that changes only at events, e.g. the cell transport's phase): d is appended to P and
+read from the component at every ``set_outside`` (the master restarts the solver at events).
 """
 from __future__ import annotations
 
@@ -61,8 +65,16 @@ class CompiledBlock:
                     linked[(k, i)] = (j, o, f)
             outside += [(k, i, None, 0, 1.0) for i in range(len(comp.u)) if i not in connected]
         self.outside = outside
-        P = ca.SX.sym("P", len(outside))
+        self.discrete = [k for k, f in enumerate(forms) if f.n_in() == 4]
+        n_d = [len(block.comps[k].discrete_state()) for k in self.discrete]
+        P = ca.SX.sym("P", len(outside) + sum(n_d))
         p_of = {(k, i): P[m] for m, (k, i, *_rest) in enumerate(outside)}
+        d_of, m = {}, len(outside)
+        for k, nd in zip(self.discrete, n_d):
+            d_of[k], m = P[m:m + nd], m + nd
+
+        def form(k, *args):
+            return forms[k](*args, d_of[k]) if k in d_of else forms[k](*args)
         xs = [X[sl] for sl in block.slices]
         ys: list = [None] * len(block.comps)
 
@@ -78,12 +90,12 @@ class CompiledBlock:
             return ca.vertcat(*u) if u else ca.SX(0, 1)
 
         for k in block._state_only:
-            ys[k] = forms[k](t, xs[k], inputs(k))[1]
+            ys[k] = form(k, t, xs[k], inputs(k))[1]
         for group, _loop in block._plan:
             k = block.names.index(group[0])
-            ys[k] = forms[k](t, xs[k], inputs(k))[1]
+            ys[k] = form(k, t, xs[k], inputs(k))[1]
         us = [inputs(k) for k in range(len(block.comps))]
-        dX = ca.vertcat(*[forms[k](t, xs[k], us[k])[0] for k in range(len(block.comps))])
+        dX = ca.vertcat(*[form(k, t, xs[k], us[k])[0] for k in range(len(block.comps))])
         # jit sources and objects in a fresh temporary directory (CasADi removes them with the
         # functions), not in the working directory
         opts = {"jit": True, "compiler": "shell",
@@ -91,7 +103,7 @@ class CompiledBlock:
         self.F = ca.Function("block_F", [t, X, P], [dX], opts)
         self.J = ca.Function("block_J", [t, X, P], [ca.densify(ca.jacobian(dX, X))], opts)
         self.G = ca.Function("block_G", [t, X, P], [ca.vertcat(*ys), ca.vertcat(*us)], opts)
-        self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(len(outside))
+        self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
         self._F, self._J, self._G = (_Buffered(f, [self._t, self._x, self._p]) for f in (self.F, self.J, self.G))
         self._yoff, self._uoff = block._yoff, block._uoff
 
@@ -99,8 +111,11 @@ class CompiledBlock:
         """P from the current outputs of the outside sources (held inputs: their latched values;
         unconnected inputs: as set)."""
         comps, latched = self.block.comps, self.block.latched
-        self._p[:] = [latched[(k, i)] if (k, i) in latched else src.y[o] * f if src is not None else comps[k].u[i]
-                      for k, i, src, o, f in self.outside]
+        vals = [latched[(k, i)] if (k, i) in latched else src.y[o] * f if src is not None else comps[k].u[i]
+                for k, i, src, o, f in self.outside]
+        for k in self.discrete:
+            vals.extend(comps[k].discrete_state())
+        self._p[:] = vals
 
     def rhs(self, t: float, X: np.ndarray) -> np.ndarray:
         self._t[0] = t

@@ -24,7 +24,7 @@ Three kinds of components (DESIGN 3):
   only puts t_e inside the half-open sample window).  A component with
   ``idle_if_inputs_unchanged`` whose inputs equal those of its previous event is not stepped.
 * **co-simulation only** (FMUs, the full FSI cell, components with an exact ``do_step`` but
-  no continuous form): stepped at communication points t_k = k * step (and at events), after
+  no continuous form, and continuous ones named in ``co_simulate``): stepped at communication points t_k = k * step (and at events), after
   the block, with inputs interpolated linearly between the block's t_k and t_k+1 values
   (first-order hold, exact for a linear input).  A step that returns DISCARD is rolled back
   (every component and the solver) and retried with half the communication step, which
@@ -128,12 +128,18 @@ class CvodesInterval:
         return np.asarray(z, float).ravel() * self.scale
 
 
-def classify(system) -> tuple[list[str], list[str], list[str]]:
-    """(continuous, discrete, co-simulation-only) component names, in system order."""
+def classify(system, co_simulate=()) -> tuple[list[str], list[str], list[str]]:
+    """(continuous, discrete, co-simulation-only) component names, in system order; the
+    continuous components named in ``co_simulate`` are stepped as co-simulation-only ones."""
+    unknown = set(co_simulate) - set(system.components)
+    if unknown:
+        raise ValueError(f"co_simulate names no component: {sorted(unknown)}")
     cont, disc, cosim = [], [], []
     for name in system.order:
         comp = system.components[name]
-        if isinstance(comp, ContinuousComponent):
+        if name in co_simulate:
+            cosim.append(name)
+        elif isinstance(comp, ContinuousComponent):
             cont.append(name)
         elif isinstance(comp, DiscreteComponent) or comp.sample_period:
             disc.append(name)
@@ -147,15 +153,16 @@ class HybridMaster(Master):
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
-                 jit=False):
+                 jit=False, co_simulate=()):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
-        cont, disc, cosim = classify(system)
+        cont, disc, cosim = classify(system, tuple(co_simulate or ()))
         self.needs_rollback = bool(cosim)
         super().__init__(system, step, extrapolation)
         self.block = ContinuousBlock(system, cont)
         self.compiled = bool(compiled) and self.block.compile(bool(jit))
         self._inside = frozenset(self.block.names)
+        self._modal = [n for n, c in zip(self.block.names, self.block.comps) if len(c.discrete_state())]
         self.discrete, self.cosim = disc, cosim
         self.tolerance, self.safety = float(tolerance), float(safety)
         self.solver_class = SOLVERS[method]
@@ -345,13 +352,15 @@ class HybridMaster(Master):
         self.system.refresh_outputs(skip=self._inside)
 
     def _settle(self, t):
-        """After events: the block restarts if its outside inputs changed (a discontinuity)."""
+        """After events: the block restarts if its outside inputs changed (a discontinuity),
+        and its components take the new inputs in event mode (``time_event``: the release)."""
         u = self.block.outside_inputs()
         changed = self._outside is None or not np.array_equal(u, self._outside)
         if changed and self._solver is not None:
             self._solver, self._pending = None, None
         self._outside = u
         if changed:        # else the block is as _integrate (or a rollback) loaded it at t
+            self._X = self.block.apply_time_events(t, self._X)
             self.block.load(t, self._X)
         self._refresh()
 
@@ -383,8 +392,9 @@ class HybridMaster(Master):
             raise ComponentError(self.block.names[0] if self.block.names else "hybrid",
                                  f"hybrid step does not advance time at t = {t:.9g} s (h = {h:.3g} s)")
         comps = self.system.components
-        if self.cosim:
-            saved = ({n: comps[n].get_state() for n in self.cosim}, self._X.copy(), self._solver, self._pending)
+        if self.cosim:   # the block's modes (the transport's phase) roll back with the co-simulation parts
+            saved = ({n: comps[n].get_state() for n in self.cosim + self._modal}, self._X.copy(), self._solver,
+                     self._pending)
             before = {n: self.system.gather_inputs(n) for n in self.cosim}
         rejected = False
         while True:
