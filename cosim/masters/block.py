@@ -54,6 +54,7 @@ class ContinuousBlock:
         n_z = [len(c.event_indicators(c.t, c.x, c.u)) for c in self.comps]
         self.has_indicators = sum(n_z) > 0
         self._z_slices = [slice(a, b) for a, b in zip(np.cumsum([0] + n_z[:-1]), np.cumsum(n_z))]
+        self._with_indicators = [k for k, n in enumerate(n_z) if n]
         inside_fed = {(k, i) for k, links in enumerate(self._links) for i, src, o, f in links if id(src) in self._ids}
         self.holds = {(k, c.input_names().index(name)): float(T)     # a hold on a block signal: not applied
                       for k, c in enumerate(self.comps) for name, T in c.held_inputs().items()
@@ -145,8 +146,16 @@ class ContinuousBlock:
         return np.array(vals, float)
 
     def indicators(self, t: float, X: np.ndarray) -> np.ndarray:
+        """The state-event indicators at (t, X).  Compiled: from the block's inputs at (t, X)
+        for the components that have indicators, without loading the block (one per solver
+        step and per root-finding iteration)."""
         if not self.has_indicators:
             return np.zeros(0)
+        if self.compiled is not None:
+            U = self.compiled.inputs(t, X)
+            us = self.compiled._uslices
+            return np.concatenate([self.comps[k].event_indicators(t, X[self.slices[k]], U[us[k]])
+                                   for k in self._with_indicators])
         self.load(t, X)
         z = [c.event_indicators(t, c.x, c.u) for c in self.comps]
         return np.concatenate(z) if z else np.zeros(0)

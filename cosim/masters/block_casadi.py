@@ -106,6 +106,10 @@ class CompiledBlock:
         self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
         self._F, self._J, self._G = (_Buffered(f, [self._t, self._x, self._p]) for f in (self.F, self.J, self.G))
         self._yoff, self._uoff = block._yoff, block._uoff
+        y, u = block._yoff, block._uoff
+        self._parts = [(comp, sl, slice(int(y[k]), int(y[k + 1])), slice(int(u[k]), int(u[k + 1])))
+                       for k, (comp, sl) in enumerate(zip(block.comps, block.slices))]
+        self._uslices = [p[3] for p in self._parts]
 
     def set_outside(self) -> None:
         """P from the current outputs of the outside sources (held inputs: their latched values;
@@ -116,6 +120,12 @@ class CompiledBlock:
         for k in self.discrete:
             vals.extend(comps[k].discrete_state())
         self._p[:] = vals
+
+    def inputs(self, t: float, X: np.ndarray) -> np.ndarray:
+        """Every block input at (t, X) (outside ones as last set), the components left as they are."""
+        self._t[0] = t
+        self._x[:] = X
+        return self._G()[1].ravel()
 
     def rhs(self, t: float, X: np.ndarray) -> np.ndarray:
         self._t[0] = t
@@ -131,13 +141,14 @@ class CompiledBlock:
         """Set every block component's state, outputs and inputs at (t, X)."""
         self._t[0] = t
         self._x[:] = X
-        Y, U = (r.ravel() for r in self._G())
-        for k, (comp, sl) in enumerate(zip(self.block.comps, self.block.slices)):
+        Y, U = self._G()
+        Y, U = Y.ravel(), U.ravel()
+        for comp, sl, ys, us in self._parts:
             comp.x = X[sl].copy()
             comp.t = t
-            comp.y[:] = Y[self._yoff[k]:self._yoff[k + 1]]
-            comp.u[:] = U[self._uoff[k]:self._uoff[k + 1]]
-            comp.du[:] = 0.0
+            comp.y[:] = Y[ys]
+            comp.u[:] = U[us]
+            comp.du.fill(0.0)
 
 
 def compose(block, jit: bool = False) -> CompiledBlock | None:
