@@ -47,12 +47,21 @@ wrappers on the main job's 29-state block, getrf + getrs ~0.02-0.05 ms).
 
 ``method: CVODES`` (SUNDIALS through CasADi, ``CvodesInterval``) integrates each
 communication interval in one compiled call from a cold start; it needs the compiled block and
-no state events.  Measured (BENCHMARKS.md, issue 14 fourth session): on bench_fluidic_valve
+no state events (the main job's co-integrated cell transport has them: its phase changes, so
+CVODES runs it with ``co_simulate: [transport, cell]``).  Measured (BENCHMARKS.md, issue 14 fourth session): on bench_fluidic_valve
 (0.15 s) 1.3-2x faster than Radau at equal error, its error per tolerance larger (4.9 at 1e-5
 with rtol = 0.1 tol, hence ``CVODES_SAFETY``); on the main job (`cosim bench --only realtime`)
 CVODES at 3e-5 is 1.4x Radau's speed with the ideal camera (0.8x rendered) at a cell-trajectory
 error of 0.14 um against Radau's 0.078 um and Gauss-Seidel 1 ms's 0.087 um, so not at equal
 error: every 5 ms interval restarts its BDF at order 1.  Radau stays the default.
+
+The main job (hold_and_ramp) has every physical part in the block: pumps, chip, valves, the
+cell transport and the reduced cell (their continuous forms, issue 14 seventh session), so its
+master steps only at events (frames, controller samples, DAC latches, pump micro-steps) and at
+``step`` at most; measured over 12 s: 100 master steps per device second against 560 with
+transport and cell co-simulated at 2 ms, at a cell-trajectory error of 0.015 um RMS against 0.019
+(BENCHMARKS.md).  ``co_simulate`` names continuous components to step as co-simulation parts
+instead (the A/B against that, and CVODES).
 
 Every communication point and every event is the end of a solver step (the solver's bound
 moves to it): values handed to other components are the error-controlled step ends, never
