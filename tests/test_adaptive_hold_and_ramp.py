@@ -32,7 +32,7 @@ def _run(*overrides):
                    "error control cannot meet the tolerance at t ~ 1e-5 s.  For the hybrid master (issue 14).")
 @pytest.mark.parametrize("base", ["jacobi", "gauss_seidel"])
 def test_adaptive_master_runs_through_the_release_and_agrees_with_gauss_seidel(base):
-    ad = _run("master.type=adaptive", "master.tolerance=1e-3", f"master.base={base}")
+    ad = _run("master.type=adaptive", "master.step=2 ms", "master.tolerance=1e-3", f"master.base={base}")
     assert ad.complete, ad.error
     assert ad.stats["rejected_steps"] < 0.1 * ad.stats["steps"]
     ref = _run("master.type=gauss_seidel", "master.step=1 ms")

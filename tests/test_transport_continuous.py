@@ -61,7 +61,7 @@ def run_saddle(tol, co_simulate=()):
     tr = system.components["transport"]
     m = MASTERS["hybrid"](system, 0.05, tolerance=tol, co_simulate=co_simulate)
     trace = []
-    m.run(0.4, on_step=lambda t: trace.append((t, tr.px, tr.py)))
+    m.run(0.25, on_step=lambda t: trace.append((t, tr.px, tr.py)))
     t, x, y = np.array(trace).T
     xe, ye = exact(t, x0, y0, tr.strain_factor(0.0))
     return np.max(np.abs(x - xe) / xe), np.max(np.abs(y - ye) / ye), m

@@ -7,10 +7,11 @@ Cases
   the fair monolithic master (one Radau solve per event interval, rtol 1e-8 on every state
   scaled by its nominal), i.e. no coupling error.
 * ``hold_and_ramp`` (the whole device, ideal camera, reduced cell, shortened to fill +
-  inject + capture).  Its transport, cell, camera and controller have no continuous form,
-  so the monolithic master cannot run it; the reference is Gauss-Seidel at a macro step
-  10x below the smallest benchmarked one (the masters converge with order 1, so its error
-  is ~10x below the finest run's; stated in the output).
+  inject + capture).  The reference is Gauss-Seidel at a macro step 10x below the smallest
+  benchmarked one (the masters converge with order 1, so its error is ~10x below the finest
+  run's; stated in the output).  (Since transport and cell have continuous forms, the
+  monolithic master could run it too, camera and controller being discrete; not yet the
+  reference of this case.  The real-time rows use the hybrid master at 1e-6, HR_REFERENCE.)
 
 Every master (jacobi, gauss_seidel, multirate, adaptive, hybrid) runs over a range of macro
 steps (adaptive, hybrid: of tolerances).  Error norm, per signal s: e_s = max_t |y_s(t) - y_ref,s(t)| /
@@ -392,11 +393,12 @@ def markdown(rows, ratios, info, extra, command) -> str:
     if rt:
         L += ["## Real time (main job)", "", rt["setup"] + "; device time / wall time of the simulation (summary.json), "
               "masters interleaved in one process:", "",
-              "| camera | master | real-time factor | wall [s] | capture [s] | loss [s] | "
-              "position vs reference, RMS [um] | error |", "|---|---|---|---|---|---|---|---|"]
+              "| camera | master | real-time factor | per CPU s | wall [s] | master steps | capture [s] | loss [s] | "
+              "position vs reference, RMS [um] | error |", "|---|---|---|---|---|---|---|---|---|---|"]
         for camera in ("ideal", "render"):
             for name, r in rt[camera].items():
-                L.append(f"| {camera} | {name} | {_fmt(r['realtime'])} | {_fmt(r['wall_s'])} | "
+                L.append(f"| {camera} | {name} | {_fmt(r['realtime'])} | {_fmt(r.get('realtime_cpu'))} | "
+                         f"{_fmt(r['wall_s'])} | {_fmt(r.get('master_steps'))} | "
                          f"{_fmt(r['capture_time_s'])} | {_fmt(r['loss_time_s'])} | "
                          f"{_fmt(r.get('position_rms_um'))} | {r['error'] or ''} |")
         L.append("")
@@ -464,8 +466,7 @@ def bench(quick: bool, out: Path, target: float, log=print, only: list[str] | No
             cvodes_co_simulate=HR_COSIM_PARTS,
             signals=HR_SIGNALS,
             description="The whole device (ideal camera, reduced cell), shortened to fill, inject and capture. "
-                        "The monolithic master cannot run it (transport, cell, camera and controller have no "
-                        "continuous form), so the reference is Gauss-Seidel at 1/10 of the smallest step."),
+                        "Reference: Gauss-Seidel at 1/10 of the smallest step."),
     }
     cases["hold_and_ramp"]["reference"] = "master={type: gauss_seidel, step: %r s}" % (min(cases["hold_and_ramp"]["steps"]) / 10)
     if only:
