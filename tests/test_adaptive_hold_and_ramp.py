@@ -30,6 +30,7 @@ def _run(*overrides):
                    "their bias and, while the pumps start from zero flow, the swept flows of the two slightly "
                    "different valves set x_stagnation (imbalance over a near-zero through-flow); the step-doubling "
                    "error control cannot meet the tolerance at t ~ 1e-5 s.  For the hybrid master (issue 14).")
+@pytest.mark.slow   # the gauss_seidel case takes ~5 min to fail under load (318 s on f7fd3ba, before issue 14 s7)
 @pytest.mark.parametrize("base", ["jacobi", "gauss_seidel"])
 def test_adaptive_master_runs_through_the_release_and_agrees_with_gauss_seidel(base):
     ad = _run("master.type=adaptive", "master.step=2 ms", "master.tolerance=1e-3", f"master.base={base}")
