@@ -115,6 +115,27 @@ def test_status_says_what_happened(spans, lost_at, status, reason):
     assert (s["capture_time_s"] is None) == (status == "not_captured")
 
 
+def test_summary_statistics_are_time_averages_on_an_event_grid():
+    """A per-event record: dense samples where events cluster (here, every 0.1 ms while x is at
+    its crest), sparse elsewhere.  x = A sin(2 pi f t) has RMS A / sqrt(2) and e = e0 + c sin(...)
+    the mean e0 over whole periods; a sample mean weights the clustered instants (RMS ~A)."""
+    from components.control.supervisor import Phase
+    from components.studies.hold_and_ramp_report import summarise
+    f, A, e0, c = 2.0, 1e-7, 20.0, 3.0
+    coarse = np.arange(0.0, 2.0, 5e-3)
+    crest = np.concatenate([np.arange(k / f + 0.1, k / f + 0.15, 1e-4) for k in range(4)])
+    t = np.unique(np.concatenate([coarse, crest, [2.0]]))
+    phase = np.full_like(t, float(Phase.RAMP))
+    phase[t >= 2.0] = float(Phase.DONE)
+    level = np.where(t < 1.0, 0.0, 1.0)
+    wave = np.sin(2 * np.pi * f * t)
+    s = summarise({"time": t, "controller.phase": phase, "controller.lost": np.zeros_like(t),
+                   "controller.level": level, "transport.x": A * wave, "chip.strain_rate": e0 + c * wave})
+    assert s["position_error_rms_um"] == pytest.approx(A / math.sqrt(2) * 1e6, rel=1e-3)
+    assert s["highest_strain_rate_held_per_s"] == pytest.approx(e0, abs=1e-3 * c)
+    assert math.sqrt(np.mean((A * wave) ** 2)) > 1.2 * A / math.sqrt(2)      # what a sample mean reads
+
+
 @pytest.mark.slow   # ~25-40 s idle: the fast set is kept under its 10-minute limit
 def test_loss_without_control_is_reported_not_a_crash():
     # no control: the saddle instability carries the cell out of the field of view

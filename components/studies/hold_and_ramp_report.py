@@ -11,7 +11,7 @@
   ``loss_strain_rate_per_s``;
 * ``highest_strain_rate_held_per_s``: the highest ramp level held for its whole hold time
   (the controller moved on to the next level, or finished): that level's mean chip strain
-  rate over its last half (settled); 0 if no level was completed.  A level on which the cell
+  rate, time-averaged over its last half (settled); 0 if no level was completed.  A level on which the cell
   is lost does not count, nor the transient of a loss;
 * ``levels_completed``: how many ramp levels were held for their whole hold time;
 * ``strain_rate_estimate_error_rel``: per completed level, the controller's online estimate
@@ -26,7 +26,8 @@
   camera's ``background_frames``, given when the scenario is known), ``D_bias`` = D - D_true
   (the remaining bias of this level) and, if recorded, ``D_abs`` (mean unsigned
   (a - b)/(a + b), the Rayleigh-biased value the summary used to report);
-* ``position_error_rms_um``: RMS of the true cell x (transport.x) from the centre while held;
+* ``position_error_rms_um``: RMS of the true cell x (transport.x) from the centre while held,
+  time-averaged (the record is per event, not evenly spaced);
 * ``volume_error_rel``: |V_pumped + V_displaced - (V_out + V_stored)| / V_pumped (volume conservation).
 """
 from __future__ import annotations
@@ -34,6 +35,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.integrate import trapezoid
 
 
 def _get(results, *names):
@@ -56,7 +58,21 @@ def _not_lost_status(t, phase, held, level) -> dict:
     return dict(status="held_to_end", status_reason=f"run ended at t = {t[-1]:.4g} s in phase {last}{where}")
 
 
-def _completed_levels(out, phase, level, lost, e, e_est):
+def _time_mean(t, v, idx) -> float:
+    """Time average of a recorded signal over the contiguous samples ``idx`` (trapezoid): the
+    record is per event, so its samples are not evenly spaced and sit where events are (frames,
+    DAC latches, pump micro-steps); a plain sample mean weights those instants."""
+    if len(idx) < 2 or t[idx[-1]] <= t[idx[0]]:
+        return float(np.mean(v[idx]))
+    return float(trapezoid(v[idx], t[idx]) / (t[idx[-1]] - t[idx[0]]))
+
+
+def _last_half(t, idx):
+    """The samples of ``idx`` in the second half of its time span."""
+    return idx[t[idx] >= 0.5 * (t[idx[0]] + t[idx[-1]])]
+
+
+def _completed_levels(out, t, phase, level, lost, e, e_est):
     """highest_strain_rate_held_per_s (and the estimate's error) from the levels held through."""
     from components.control.supervisor import Phase
 
@@ -68,12 +84,11 @@ def _completed_levels(out, phase, level, lost, e, e_est):
         if not (np.any(ramp & (level > lv)) or done):
             continue                                  # lost on (or still in) this level
         out["levels_completed"] += 1
-        idx = np.flatnonzero(ramp & (level == lv))
-        idx = idx[len(idx) // 2:]
-        out["highest_strain_rate_held_per_s"] = max(out["highest_strain_rate_held_per_s"],
-                                                    float(np.mean(e[idx])))
+        idx = _last_half(t, np.flatnonzero(ramp & (level == lv)))
+        e_level = _time_mean(t, e, idx)
+        out["highest_strain_rate_held_per_s"] = max(out["highest_strain_rate_held_per_s"], e_level)
         if e_est is not None:
-            errs.append(abs(float(np.mean(e_est[idx]) / np.mean(e[idx])) - 1.0))
+            errs.append(abs(_time_mean(t, e_est, idx) / e_level - 1.0))
     if errs:
         out["strain_rate_estimate_error_rel"] = max(errs)
 
@@ -110,11 +125,11 @@ def summarise(results, scenario=None) -> dict:
     if np.any(held):
         out["capture_time_s"] = float(t[int(np.argmax(held))])
         if x is not None:
-            out["position_error_rms_um"] = float(np.sqrt(np.mean(x[held] ** 2)) * 1e6)
+            out["position_error_rms_um"] = math.sqrt(_time_mean(t, x ** 2, np.flatnonzero(held))) * 1e6
     level = _get(results, "controller.level")
     if level is not None and e is not None:
-        _completed_levels(out, phase, level, lost, e, _get(results, "controller.strain_rate_est"))
-    out["D_at_hold_levels"] = _D_per_level(results, phase, lost, e, _background_frames(scenario))
+        _completed_levels(out, t, phase, level, lost, e, _get(results, "controller.strain_rate_est"))
+    out["D_at_hold_levels"] = _D_per_level(results, t, phase, lost, e, _background_frames(scenario))
     vp = sum(v[-1] for v in (_get(results, "pump_main.volume"), _get(results, "pump_cell.volume"))
              if v is not None)
     vo, vs = _get(results, "chip.volume_out"), _get(results, "chip.volume_stored")
@@ -132,7 +147,7 @@ def _background_frames(scenario) -> int | None:
         return None
 
 
-def _D_per_level(results, phase, lost, e, n_bg) -> list[dict]:
+def _D_per_level(results, t, phase, lost, e, n_bg) -> list[dict]:
     """Level means of the signed D against the model's (module docstring, D_at_hold_levels)."""
     from components.control.supervisor import Phase
 
@@ -147,8 +162,7 @@ def _D_per_level(results, phase, lost, e, n_bg) -> list[dict]:
     ramp = (phase == Phase.RAMP) & (lost < 0.5)
     rows = []
     for lv in np.unique(level[ramp]):
-        idx = np.flatnonzero(ramp & (level == lv))
-        idx = idx[len(idx) // 2:]
+        idx = _last_half(t, np.flatnonzero(ramp & (level == lv)))
         idx = idx[new_frame[idx]]
         if found is not None:
             idx = idx[found[idx] > 0.5]
