@@ -83,19 +83,57 @@ def test_a_stated_value_is_kept_and_an_unreachable_gap_is_refused():
     assert err.value.path == "parameters.valve_gap"
 
 
-def test_the_gain_schedule_at_a_high_flow_matches_the_running_model():
-    """The two-way plant's G falls with the flow (issue 16): the schedule's G at ~1.2 uL/min
-    (linearised plant at 10 Hz, bias of the first level) against a finite difference on the
-    running model at that flow and bias; the first level's G would be ~2x off there."""
-    from components.control.commissioning import StaticDevice
+def _running_model_gain_in_a_hold(bias: float, q_main: float, p_first: tuple, t_mid: float) -> float:
+    """G on the running model ``t_mid`` into a hold at ``q_main``, the valves started in their
+    balance at the first level (``p_first``: its chamber pressures): commands bias, bias until
+    t_mid - 0.8 s, then +delta, -delta, +delta for 0.4 s each; G from x_s at the end of each
+    (the two +delta values averaged: the gaps' slow drift cancels to first order)."""
+    cl = [_on_dac_grid(bias + s * DELTA / 2) for s in (0, 1, -1, 1)]
+    cr = [_on_dac_grid(bias - s * DELTA / 2) for s in (0, 1, -1, 1)]
+    ts = [0.0, t_mid - 2 * HOLD_TIME, t_mid - HOLD_TIME, t_mid]
+    profile = lambda c: [{"t": f"{t!r} s", "v": f"{v!r} V"} for t, v in zip(ts, c)]
+    scen = {"name": "fd_hold", "assembly": "components.device:STRETCHER", "duration": f"{t_mid + HOLD_TIME} s",
+            "master": {"type": "gauss_seidel", "step": "1 ms"},
+            "components": {
+                "controller": None,
+                "pump_main": {"parameters": {"mode": "profile", "profile": [{"t": "0 s", "q": f"{q_main!r} m^3/s"}],
+                                             "fidelity": "mean"}},
+                "pump_cell": {"parameters": {"mode": "profile", "profile": "0 m^3/s", "fidelity": "mean"}},
+                "valve_left": {"parameters": {"initial_command": f"{cl[0]!r} V", "initial_p_gauge": f"{p_first[0]!r} Pa"}},
+                "valve_right": {"parameters": {"resistance_factor": 0.005, "initial_command": f"{cr[0]!r} V",
+                                               "initial_p_gauge": f"{p_first[1]!r} Pa"}},
+                "src_left": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cl)}},
+                "src_right": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cr)}}},
+            "connections": [["src_left.command", "valve_left.command"], ["src_right.command", "valve_right.command"]],
+            "outputs": ["chip.x_stagnation"]}
+    raw = resolve_scenario(scen, STIFF)
+    out = run_scenario(ScenarioSpec.model_validate(raw), raw, None, progress=False, plots=False)
+    assert out.complete, out.error
+    t, xs = out.arrays["time"], out.arrays["chip.x_stagnation"]
+    x_p1, x_m, x_p2 = (xs[np.searchsorted(t, tk) - 1] for tk in (t_mid - HOLD_TIME, t_mid, t_mid + HOLD_TIME))
+    return (0.5 * (x_p1 + x_p2) - x_m) / ((cl[1] - cr[1]) - (cl[2] - cr[2]))
+
+
+@pytest.mark.slow
+def test_the_gain_schedule_at_a_high_flow_is_the_gain_the_running_model_has_in_a_hold():
+    """Issue 16: the schedule's G at ~1.2 uL/min (the gaps of a hold: the first level's,
+    relaxed 5 s along the membrane's slow mode) against G identified from small command steps
+    on the running model at that flow, 5 s after the flow left the first level's balance (the
+    valves started there).  The static balance at that flow (the schedule before) is > 6 % off;
+    the first level's G ~2x."""
+    from components.control.commissioning import RELAX_TIME, StaticDevice
     _, raw = read_scenario(HOLD, STIFF)
     ctrl = si_parameters(raw, "controller")[1]
+    c = raw["derived"]["commissioning"]
     row = min(ctrl["plant_gain_schedule"], key=lambda r: abs(r["q_main"] - 1.2e-9 / 60))
+    g_hold = _running_model_gain_in_a_hold(ctrl["bias_command"], row["q_main"],
+                                           (float(c["p_chamber_left"]), float(c["p_chamber_right"])), RELAX_TIME)
+    assert row["plant_gain"] == pytest.approx(g_hold, rel=0.03)
     at = StaticDevice(raw, row["q_main"]).solve((ctrl["bias_command"],) * 2)
-    g_fd = _running_model_gain("100 um", ctrl["bias_command"], f"{row['q_main']!r} m^3/s",
-                               (at["p_chamber_left"], at["p_chamber_right"]))
-    assert row["plant_gain"] == pytest.approx(g_fd, rel=0.05)
-    assert abs(ctrl["plant_gain"]) > 1.5 * abs(g_fd)
+    g_static = _running_model_gain("100 um", ctrl["bias_command"], f"{row['q_main']!r} m^3/s",
+                                   (at["p_chamber_left"], at["p_chamber_right"]))
+    assert abs(g_static / g_hold - 1) > 0.06
+    assert abs(ctrl["plant_gain"]) > 1.5 * abs(g_hold)
 
 
 @pytest.mark.slow

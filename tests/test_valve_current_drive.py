@@ -107,7 +107,12 @@ def test_gain_schedule_is_per_command_volt_like_the_voltage_drives(commissioned)
     _, valve = given_parameters({"components": {"valve_left": {**vspec, "parameters": written}}}, "valve_left")
     assert valve["drive_mode"] == "current"
     voltage = {**valve, "drive_mode": "voltage", "amplifier_gain": valve["amplifier_gain"] * 4.0}
+    from components.control.commissioning import RELAX_TIME     # rows at the gaps of a hold (issue 16)
+    from cosim.units import parse_quantity
+    q_first = parse_quantity(commissioned["derived"]["commissioning"]["q_main"], "m^3/s")
+    g_first = linearise(chip, voltage, q_main=q_first, bias=0.0).operating["gap_left"]
     for row in (rows[0], rows[-1]):
-        P = linearise(chip, voltage, q_main=row["q_main"], bias=0.0)
+        gap = linearise(chip, voltage, q_main=row["q_main"], bias=0.0).gap_after(g_first, RELAX_TIME)
+        P = linearise(chip, voltage, q_main=row["q_main"], bias=0.0, held_gap=gap)
         assert P.per == "V"
         assert row["plant_gain"] == pytest.approx(P.frequency_response([10.0])[0, 0].real, rel=0.02)

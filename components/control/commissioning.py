@@ -33,11 +33,19 @@ valves, with their parameters as resolved):
   held) is the real part of the linearised two-way plant's response at 10 Hz
   (:func:`components.valve.plant_response.linearise`; flat within 1 % from 1 to 100 Hz:
   the slower chamber modes, 0.2-25 s, are the filter's drifting offset b), tabulated
-  against the model's strain rate there; the controller interpolates it in e.  The same slow
-  modes keep the gaps near the previous level's balance for seconds after a flow step, where
-  the running device's G is 7-10 % below this static-balance value (identified in closed
-  loop at 29 1/s, scenarios/results/envelope.md): the LQG design covers that with its
-  gain factors (0.6-1.3), not this schedule.
+  against the model's strain rate there; the controller interpolates it in e.
+  Operating point of each row: the gaps of a hold, not the static balance at that flow
+  (:func:`components.valve.plant_response.held_gap_point`).  The membrane's slow mode (tip
+  motion against its swept flow through the chamber; tau = 24 / 18 / 13 s at 0.5 / 0.79 /
+  1.33 uL/min on the sized coil, the plant's slowest eigenvalue) keeps the gaps near the
+  first level's balance, where the device was commissioned, while the chip's RC modes
+  (0.16, 0.8 s) and the coil (< 1 ms) settle: a row's gaps are the first level's relaxed
+  for ``RELAX_TIME`` = 5 s towards that flow's balance, g = g_bal + (g_1 - g_bal)
+  exp(-5 s / tau) (the seconds a run spends above its first level: the envelope's 5 s test
+  hold, the main job's 6 s from its first to its top level).  G there is 0.94 / 0.89 x the
+  static-balance value at 0.79 / 1.33 uL/min (the running device's 0.85-0.92 x identified
+  in closed loop, scenarios/results/envelope.md; tests/test_commissioning_held_gaps.py
+  checks it against a small command step in a time-domain run of the same plant).
 * Valve lag (``tau_valve: auto``): the first-order lag with the plant's phase at 300 Hz,
   tau = tan(phase lag) / omega (0.11 ms for the sized coil: the valve's two-way corner).
 
@@ -64,6 +72,7 @@ from cosim.units import UnitError, parse_quantity
 
 AUTO = "auto"
 DELTA_STEP = 1e-3      # V, half-width of the central difference
+RELAX_TIME = 5.0       # s, the gaps' drift from the first level's balance in a schedule row
 
 
 VALVE_START = ("initial_command", "initial_p_gauge")   # a valve's 'auto' start: bias and its chamber pressure
@@ -210,7 +219,7 @@ def commission_dual_valve(dev: StaticDevice, c_lo: float, c_hi: float) -> dict:
 def loop_plant(raw: dict, ctrl: dict, bias: float, n: int = 8, f_gain: float = 10.0,
                f_lag: float = 300.0) -> dict:
     """G against e over the levels' flows and the valve lag, from the linearised two-way
-    plant at the bias (module docstring)."""
+    plant at the bias with the gaps of a hold (module docstring)."""
     from components.control.supervisor import parse_levels
     from components.valve.plant_response import linearise
 
@@ -219,9 +228,11 @@ def loop_plant(raw: dict, ctrl: dict, bias: float, n: int = 8, f_gain: float = 1
     written = {k: v for k, v in (vspec.get("parameters") or {}).items() if k not in VALVE_START}
     _, valve = given_parameters({"components": {"valve_left": {**vspec, "parameters": written}}}, "valve_left")
     qs = [q * ctrl["level_scale"] for q, _ in parse_levels(ctrl["levels"])]
+    g_first = linearise(chip, valve, q_main=qs[0], bias=bias).operating["gap_left"]
     rows, tau = [], None
     for q in np.geomspace(0.1 * min(qs), 1.5 * max(qs), n):
-        P = linearise(chip, valve, q_main=float(q), bias=bias)
+        gap = linearise(chip, valve, q_main=float(q), bias=bias).gap_after(g_first, RELAX_TIME)
+        P = linearise(chip, valve, q_main=float(q), bias=bias, held_gap=gap)
         h_gain, h_lag = P.frequency_response([f_gain, f_lag], per_command=True)[:, 0]
         rows.append({"q_main": float(f"{q:.6g}"), "strain_rate": round(float(P.operating["strain_rate"]), 5),
                      "plant_gain": float(f"{h_gain.real:.6g}")})

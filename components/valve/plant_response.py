@@ -62,6 +62,16 @@ class LinearPlant:
     def static_gain(self) -> np.ndarray:
         return (self.D - self.C @ np.linalg.solve(self.A, self.B)).ravel()
 
+    def slowest_time_constant(self) -> float:
+        """-1 / max Re(eig A) [s]: the membrane's slow mode on the two-way valves."""
+        return float(-1.0 / np.linalg.eigvals(self.A).real.max())
+
+    def gap_after(self, gap_start: float, t: float) -> float:
+        """The gap ``t`` after leaving ``gap_start`` at this flow: relaxed along the slowest
+        mode towards this operating point's balance, g = g_bal + (g_0 - g_bal) exp(-t / tau)."""
+        g_bal = self.operating["gap_left"]
+        return float(g_bal + (gap_start - g_bal) * np.exp(-t / self.slowest_time_constant()))
+
 
 class _Assembly:
     """Chip + two valves wired as in hold_and_ramp, evaluated through their continuous forms."""
@@ -147,15 +157,39 @@ def operating_point(asm: _Assembly) -> np.ndarray:
     return np.concatenate([chip.x[:asm.nc]] + [valve.x[asm.vs] for valve in valves])
 
 
-def linearise(chip_parameters: dict | None = None, valve_parameters: dict | None = None,
-              q_main: float = 0.5e-9 / 60, q_cell: float = 0.0, bias: float = 0.787,
-              two_way: bool = True) -> LinearPlant:
-    """The linear plant about the steady state at ``bias`` (see the module docstring)."""
-    asm = _Assembly(chip_parameters, valve_parameters, q_main, q_cell, bias, two_way)
-    X0 = operating_point(asm)
-    f0, y0 = asm.evaluate(X0, 0.0)
-    scale = np.concatenate([np.full(asm.nc, 1e-3)] + [np.array([1e-6, 1e-10, 1e-9, 1e-9])[:asm.nv]] * 2)
-    h = 1e-4 * np.maximum(np.abs(X0), scale)
+def held_gap_point(asm: _Assembly, gap: float) -> np.ndarray:
+    """The state a hold runs at: both gaps frozen at ``gap``, every faster mode relaxed.
+
+    The two-way membrane's slow mode (tip motion against the swept flow through the chamber,
+    tau ~ A_p^2 R_chamber / k: 24 s on hold_and_ramp's sized coil, from the eigenvalues of
+    this plant) keeps the gaps where the last balance left them for the seconds of a hold,
+    while the chip's RC modes (0.16, 0.8 s) and the coil and mechanics (< 1 ms) settle.  So
+    at a new flow the state is: positions x = gap_open - gap, and the rest (chip pressures,
+    coil currents at the bias, tip velocities: the slow drift v, its swept flow A_p v in the
+    chip) solving dX_fast/dt = 0 (chord iteration on the finite-difference Jacobian at the
+    start: at held gaps the fast subsystem is nearly linear).
+    """
+    X = operating_point(asm)                          # the coil currents at the bias
+    pos = [asm.nc + k * asm.nv + 1 for k in range(2)]
+    X[pos] = asm.valves[0].p.gap_open - gap
+    fast = [j for j in range(len(X)) if j not in pos]
+    A = _jacobians(asm, X)[0][np.ix_(fast, fast)]
+    for _ in range(20):
+        dX = np.linalg.solve(A, -asm.evaluate(X, 0.0)[0][fast])
+        X[fast] += dX
+        if np.all(np.abs(dX) <= 1e-10 * np.maximum(np.abs(X[fast]), _scale(asm)[fast])):
+            break
+    return X
+
+
+def _scale(asm: _Assembly) -> np.ndarray:
+    return np.concatenate([np.full(asm.nc, 1e-3)] + [np.array([1e-6, 1e-10, 1e-9, 1e-9])[:asm.nv]] * 2)
+
+
+def _jacobians(asm: _Assembly, X0: np.ndarray):
+    """(A, B, C, D) of the coupled continuous forms at X0, by central differences."""
+    y0 = asm.evaluate(X0, 0.0)[1]
+    h = 1e-4 * np.maximum(np.abs(X0), _scale(asm))
     n = len(X0)
     A = np.empty((n, n))
     C = np.empty((len(y0), n))
@@ -169,16 +203,32 @@ def linearise(chip_parameters: dict | None = None, valve_parameters: dict | None
     dd = 1e-6
     fp, yp = asm.evaluate(X0, dd)
     fm, ym = asm.evaluate(X0, -dd)
-    B = ((fp - fm) / (2 * dd))[:, None]
-    D = ((yp - ym) / (2 * dd))[:, None]
+    return A, ((fp - fm) / (2 * dd))[:, None], C, ((yp - ym) / (2 * dd))[:, None]
+
+
+def linearise(chip_parameters: dict | None = None, valve_parameters: dict | None = None,
+              q_main: float = 0.5e-9 / 60, q_cell: float = 0.0, bias: float = 0.787,
+              two_way: bool = True, held_gap: float | None = None) -> LinearPlant:
+    """The linear plant about the steady state at ``bias`` (see the module docstring), or with
+    ``held_gap``: about the hold's state with both gaps frozen there (:func:`held_gap_point`)."""
+    asm = _Assembly(chip_parameters, valve_parameters, q_main, q_cell, bias, two_way)
+    X0 = operating_point(asm) if held_gap is None else held_gap_point(asm, held_gap)
+    f0 = asm.evaluate(X0, 0.0)[0]
+    A, B, C, D = _jacobians(asm, X0)
     v = asm.valves[0]
     per = "A" if v.drive.mode == "current" else "V"
     gaps = asm.chip_inputs(asm.unpack(X0)[1])[2:4]
-    yc = dict(zip(ChipNetwork.output_names(), asm.chip.outputs(0.0, asm.chip.x, asm.chip.u)))
+    yc = dict(zip(ChipNetwork.output_names(), asm.chip.outputs(0.0, *_chip_state(asm, X0))))
+    balanced = [j for j in range(len(X0)) if held_gap is None or j not in (asm.nc + 1, asm.nc + asm.nv + 1)]
     operating = dict(gap_left=float(gaps[0]), gap_right=float(gaps[1]), p_chamber=float(yc["p_chamber_left"]),
                      R_chamber=float(yc["R_chamber_left"]), strain_rate=float(yc["strain_rate"]),
-                     fluid_damping=float(v.area ** 2 * yc["R_chamber_left"]), residual=float(np.abs(f0).max()))
+                     fluid_damping=float(v.area ** 2 * yc["R_chamber_left"]), residual=float(np.abs(f0[balanced]).max()))
     return LinearPlant(A, B, C, D, operating, per, v.drive.gain())
+
+
+def _chip_state(asm: _Assembly, X) -> tuple:
+    xc, xv = asm.unpack(X)
+    return xc, asm.chip_inputs(xv)
 
 
 def simulate_sine(chip_parameters: dict | None, valve_parameters: dict | None, frequency: float,
