@@ -44,8 +44,10 @@ valves, with their parameters as resolved):
   exp(-5 s / tau) (the seconds a run spends above its first level: the envelope's 5 s test
   hold, the main job's 6 s from its first to its top level).  G there is 0.94 / 0.89 x the
   static-balance value at 0.79 / 1.33 uL/min (the running device's 0.85-0.92 x identified
-  in closed loop, scenarios/results/envelope.md; tests/test_commissioning_held_gaps.py
-  checks it against a small command step in a time-domain run of the same plant).
+  in closed loop, scenarios/results/envelope.md).  Checked against +-5 mV command steps on
+  the running device 5 s after the flow stepped from the first level to 1.19 uL/min (the
+  valves started in the first level's balance): within 0.5 %, 1.6 / 2.5 % at 2.5 / 8 s; the
+  static balance is 11 % off (tests/test_commissioning.py).
 * Valve lag (``tau_valve: auto``): the first-order lag with the plant's phase at 300 Hz,
   tau = tan(phase lag) / omega (0.11 ms for the sized coil: the valve's two-way corner).
 

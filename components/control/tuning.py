@@ -294,9 +294,12 @@ def max_strain_rate(design: PlantDesign, law: str = "pid", gain_factors=GAIN_FAC
     """Largest e at which some gains of ``law`` stabilise the loop for all gain factors."""
     def ok(e):
         d = design.with_(strain_rate=e)
-        if law == "pid":
-            return RobustPID(d, gain_factors).best()[1] < 1.0
-        return lqr_robust(d, gain_factors)[1] < 1.0
+        try:
+            if law == "pid":
+                return RobustPID(d, gain_factors).best()[1] < 1.0
+            return lqr_robust(d, gain_factors)[1] < 1.0
+        except np.linalg.LinAlgError:         # no finite steady Kalman filter (e T ~ 4): not holdable
+            return False
     if e_hi is None:
         e_hi = 4.0 / max(design.frame_period, 1e-6)
     if not ok(e_lo):
