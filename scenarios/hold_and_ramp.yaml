@@ -6,14 +6,15 @@ description: >
   cell is released 1 um off the dividing streamline and the right coil's resistance is
   0.5 % high (inside the +-12.5 % tolerance), so the controller has a real stagnation-point
   offset to trim.  Valve bias, plant gain, its schedule against e (the two-way valve's G falls
-  with the flow) and the valve lag are commissioned at setup from the chip and valve models
-  (components.control.commissioning).  Control (issue 16): the LQG law with the
-  state predictor (scenarios/tuned/hold_and_ramp.yaml: weights and filter noise robust to
-  true/model G 0.6-1.3: +-30 % and the two-way valve's ~10 % lower G during a hold), the strain rate estimated from the commanded flows through the chip model
-  (never read from the chip), capture at e T = 0.3, then constant-level holds up to the 60 fps
-  envelope: 31.6 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's (`cosim envelope`,
-  scenarios/results/envelope.md; 36.8 1/s lost in the 0.7 case; 28.9 1/s, the top level, the
-  highest held quietly in every case).
+  with the flow; linearised at the gaps of a hold, which the membrane's 13-25 s slow mode
+  keeps near the first level's balance) and the valve lag are commissioned at setup from the
+  chip and valve models (components.control.commissioning).  Control (issue 16): the LQG law
+  with the state predictor (scenarios/tuned/hold_and_ramp.yaml: weights and filter noise
+  robust to true/model G 0.7-1.3), the strain rate estimated from the commanded flows through
+  the chip model (never read from the chip), capture at e T = 0.3, then constant-level holds
+  up to the 60 fps envelope: 35.0 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's
+  (`cosim envelope`, scenarios/results/envelope.md; 36.8 1/s lost in the 0.7 case); the top
+  level is 0.934 uL/min, 35.0 1/s by the model.
 assembly: components.device:STRETCHER
 duration: 13 s
 seed: 0
@@ -34,12 +35,12 @@ components:
       capture_eT: 0.3                # capture at e T = 0.3, then ramp
       q_cell_inject: 0.3 uL/min      # the thesis's 0.6 on top of the capture flow loses the cell
                                      # before capture (COVARIANCE at 3.43 s, e = 19.8 1/s)
-      levels:                        # constant-level holds below the 60 fps envelope (31.6 1/s)
+      levels:                        # constant-level holds up to the 60 fps envelope (35.0 1/s)
         - {q: 0.5 uL/min, hold: 1.5 s}
-        - {q: 0.57 uL/min, hold: 1.5 s}
-        - {q: 0.64 uL/min, hold: 1.5 s}
-        - {q: 0.71 uL/min, hold: 1.5 s}
-        - {q: 0.79 uL/min, hold: 1.5 s}
+        - {q: 0.585 uL/min, hold: 1.5 s}
+        - {q: 0.684 uL/min, hold: 1.5 s}
+        - {q: 0.8 uL/min, hold: 1.5 s}
+        - {q: 0.934 uL/min, hold: 1.5 s}
 outputs: [transport.x, transport.y, controller.x_est, controller.y_est, controller.xs_est,
           controller.phase, controller.lost, controller.loss_reason, controller.loss_time,
           controller.loss_strain_rate, controller.capture_time, controller.level,
