@@ -53,26 +53,25 @@ def _first_frame(e, T, tau, h=None):
     return quad(lambda s: math.exp(e * (T - s)) * xs(s), 0.0, T, limit=400, points=[i * T / 40 for i in range(41)])[0]
 
 
-def test_high_fps_master_step_keeps_the_first_frame_of_a_command_step():
-    """Above 60 fps the envelope's runs step the master at HIGH_FPS_MASTER_STEP: the cell
-    transport (a co-simulation component, xs a straight line over each communication interval)
-    then integrates the first frame after a command step through the valve's 0.1 ms lag within
-    12 % of the exact response at the 500 / 1000 fps targets (e T 0.7 / 0.6); over the 1 ms
-    the DAC bounds the interval to, 1000 fps keeps about half of it."""
+def test_high_fps_runs_keep_the_co_integrated_transport():
+    """A co-simulated cell transport (xs a straight line over each communication interval)
+    keeps less than 0.6 of the first frame after a command step through the valve's 0.1 ms lag
+    at 1000 fps over the 1 ms DAC interval, within 12 % with 0.25 ms; so the envelope's runs
+    keep the main job's master, whose hybrid block integrates the transport with the valves
+    (no ``co_simulate``), and set no master step of their own at any frame rate."""
     from argparse import Namespace
 
-    from components.control.envelope import HIGH_FPS_MASTER_STEP, Plan
+    import yaml
 
+    from components.control.envelope import Plan
+
+    assert _first_frame(600.0, 1e-3, 1e-4, 1e-3) / _first_frame(600.0, 1e-3, 1e-4) < 0.6
+    assert _first_frame(600.0, 1e-3, 1e-4, 0.25e-3) / _first_frame(600.0, 1e-3, 1e-4) > 0.88
+    master = yaml.safe_load((ROOT / "scenarios" / "hold_and_ramp.yaml").read_text())["master"]
+    assert master["type"] == "hybrid" and "transport" not in (master.get("co_simulate") or [])
     plan = Plan.__new__(Plan)
     plan.args = Namespace(capture_eT=0.1, steps=3, step_hold=0.4, capture_budget=3.0, hold=5.0, camera="render",
                           junction_distance="1.5 mm", set=[])
     plan.ctl, plan.cam, plan.per_flow = "controller", "camera", 1.0
-    for fps, eT in ((500.0, 0.7), (1000.0, 0.6)):
-        ov = plan.overrides(fps, "lqg", eT * fps, 1.0)
-        step = [o for o in ov if o.startswith("master.step=")]
-        assert step == [f"master.step={HIGH_FPS_MASTER_STEP * 1e3:g} ms"]
-        T, e = 1.0 / fps, eT * fps
-        ratio = _first_frame(e, T, 1e-4, HIGH_FPS_MASTER_STEP) / _first_frame(e, T, 1e-4)
-        assert 0.88 < ratio < 1.0, (fps, ratio)
-    assert _first_frame(600.0, 1e-3, 1e-4, 1e-3) / _first_frame(600.0, 1e-3, 1e-4) < 0.6
-    assert not [o for o in plan.overrides(60.0, "lqg", 30.0, 1.0) if o.startswith("master.")]
+    for fps in (60.0, 500.0, 1000.0):
+        assert not [o for o in plan.overrides(fps, "lqg", 0.6 * fps, 1.0) if o.startswith("master.")]

@@ -32,8 +32,14 @@ Then one run at half the envelope (nominal gain) gives the position RMS there.
 
 Cameras: up to 60 fps the scenario's camera at that rate; above, the Kodak Motion Corder
 SR in bright field with a 256 px wide ROI (240 rows at 500 fps, 120 at 1000 fps, thesis 4.4;
-as in scenarios/camera_rate.yaml), the tracker's field of view set to that ROI, and the
-master's step ``HIGH_FPS_MASTER_STEP`` (0.25 ms: the transport's coupling, below).
+as in scenarios/camera_rate.yaml), the tracker's field of view set to that ROI.  The
+scenario's master is kept.  The cell transport must be co-integrated in the hybrid block (the
+main job's default): co-simulated, it sees the stagnation point as a straight line over each
+communication interval while the two-way valve moves it within ~0.1 ms of a DAC update, so
+over the 1 ms interval the DAC bounds the step to, the first frame after a command keeps about
+half of its response at 1000 fps, an unmodelled ~half frame of delay (600 1/s lost at 465 1/s
+with a 2 ms step, at 531 with 0.5 ms, held with 0.25 ms; co-integrated at the main job's
+master: held, in 0.44x the wall of 0.25 ms; scenarios/results/envelope/s7b_highfps.md).
 
 Outputs in ``--out`` (default results/envelope/<scenario>): ``envelope.json``
 {"fps": {"60": {"law": best, "e_max_per_s": .., "rms_um": .., "laws": {law: {...,
@@ -54,15 +60,6 @@ from pathlib import Path
 from cosim.scenario import ScenarioError, read_scenario
 from cosim.sweep import run_point
 from cosim.units import UnitError, parse_quantity
-
-# The master's communication step above 60 fps.  The cell transport is a co-simulation
-# component: over each interval it sees xs as a straight line between the ends, while the
-# two-way valve moves xs within ~tau_valve = 0.1 ms of a DAC update.  Over the 1 ms interval
-# the DAC bounds the step to, the first frame after a command step keeps about half of its
-# response at 1000 fps, an unmodelled ~half frame of delay: 600 1/s lost at 465 1/s with the
-# main job's 2 ms master, at 531 with 0.5 ms, held with 0.25 and 0.1 ms
-# (scenarios/results/envelope/s7b_highfps.md).
-HIGH_FPS_MASTER_STEP = 0.25e-3
 
 OUTPUTS = ["status", "highest_strain_rate_held_per_s", "position_error_rms_um", "loss_reason",
            "loss_strain_rate_per_s", "capture_time_s", "levels_completed", "strain_rate_estimate_error_rel"]
@@ -137,8 +134,7 @@ class Plan:
         if fps > 60.0:
             rows = 240 if fps <= 500.0 else 120
             ov += [f"{cam}.camera=kodak_sr_1000", f"{cam}.contrast=brightfield", f"{cam}.roi_width=256",
-                   f"{cam}.roi_height={rows}", f"{c}.fov_half_x=79.36 um", f"{c}.fov_half_y={rows * 0.31:.4g} um",
-                   f"master.step={HIGH_FPS_MASTER_STEP * 1e3:g} ms"]
+                   f"{cam}.roi_height={rows}", f"{c}.fov_half_x=79.36 um", f"{c}.fov_half_y={rows * 0.31:.4g} um"]
         return ov + list(a.set or [])
 
 
