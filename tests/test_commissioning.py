@@ -27,13 +27,13 @@ def _on_dac_grid(v: float) -> float:
     return -10.0 + round((v + 10.0) / LSB) * LSB
 
 
-def _running_model_gain(width: str, bias: float, q_main: str, p_chamber=(0.0, 0.0)) -> float:
-    cl = [_on_dac_grid(bias + s * DELTA / 2) for s in (1, -1)]
-    cr = [_on_dac_grid(bias - s * DELTA / 2) for s in (1, -1)]
-    profile = lambda c: [{"t": "0 s", "v": f"{c[0]!r} V"}, {"t": f"{HOLD_TIME} s", "v": f"{c[1]!r} V"}]
-    scen = {"name": "fd", "assembly": "components.device:STRETCHER", "duration": f"{2 * HOLD_TIME} s",
+def _x_s_under_command_steps(ts, cl, cr, q_main: str, p_start, parameters=None):
+    """(t, x_s) of the running device without its controller (mean-flow pumps, the valves
+    started in balance at the first commands with chamber pressures ``p_start``), the valve
+    commands stepped to cl[i] / cr[i] at ts[i] and the last held HOLD_TIME."""
+    profile = lambda c: [{"t": f"{t!r} s", "v": f"{v!r} V"} for t, v in zip(ts, c)]
+    scen = {"name": "fd", "assembly": "components.device:STRETCHER", "duration": f"{ts[-1] + HOLD_TIME!r} s",
             "master": {"type": "gauss_seidel", "step": "1 ms"},
-            "parameters": {"width": width},
             "components": {
                 "controller": None,
                 # mean flow: the steady x_s, not the stepper's ripple (the device's pulse pumps)
@@ -41,17 +41,25 @@ def _running_model_gain(width: str, bias: float, q_main: str, p_chamber=(0.0, 0.
                 "pump_cell": {"parameters": {"mode": "profile", "profile": "0 m^3/s", "fidelity": "mean"}},
                 # the valves start in balance at the first commands (issue 15: a valve that
                 # pushes fluid settles statically in A_p^2 R_chamber / k ~ 40 s)
-                "valve_left": {"parameters": {"initial_command": f"{cl[0]!r} V", "initial_p_gauge": f"{p_chamber[0]!r} Pa"}},
+                "valve_left": {"parameters": {"initial_command": f"{cl[0]!r} V", "initial_p_gauge": f"{p_start[0]!r} Pa"}},
                 "valve_right": {"parameters": {"resistance_factor": 0.005, "initial_command": f"{cr[0]!r} V",
-                                               "initial_p_gauge": f"{p_chamber[1]!r} Pa"}},
+                                               "initial_p_gauge": f"{p_start[1]!r} Pa"}},
                 "src_left": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cl)}},
                 "src_right": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cr)}}},
             "connections": [["src_left.command", "valve_left.command"], ["src_right.command", "valve_right.command"]],
             "outputs": ["chip.x_stagnation"]}
+    if parameters:
+        scen["parameters"] = parameters
     raw = resolve_scenario(scen, STIFF)
     out = run_scenario(ScenarioSpec.model_validate(raw), raw, None, progress=False, plots=False)
     assert out.complete, out.error
-    t, xs = out.arrays["time"], out.arrays["chip.x_stagnation"]
+    return out.arrays["time"], out.arrays["chip.x_stagnation"]
+
+
+def _running_model_gain(width: str, bias: float, q_main: str, p_chamber=(0.0, 0.0)) -> float:
+    cl = [_on_dac_grid(bias + s * DELTA / 2) for s in (1, -1)]
+    cr = [_on_dac_grid(bias - s * DELTA / 2) for s in (1, -1)]
+    t, xs = _x_s_under_command_steps([0.0, HOLD_TIME], cl, cr, q_main, p_chamber, {"width": width})
     x_plus, x_minus = xs[np.searchsorted(t, HOLD_TIME) - 1], xs[-1]
     return (x_plus - x_minus) / ((cl[0] - cr[0]) - (cl[1] - cr[1]))
 
@@ -91,25 +99,7 @@ def _running_model_gain_in_a_hold(bias: float, q_main: float, p_first: tuple, t_
     cl = [_on_dac_grid(bias + s * DELTA / 2) for s in (0, 1, -1, 1)]
     cr = [_on_dac_grid(bias - s * DELTA / 2) for s in (0, 1, -1, 1)]
     ts = [0.0, t_mid - 2 * HOLD_TIME, t_mid - HOLD_TIME, t_mid]
-    profile = lambda c: [{"t": f"{t!r} s", "v": f"{v!r} V"} for t, v in zip(ts, c)]
-    scen = {"name": "fd_hold", "assembly": "components.device:STRETCHER", "duration": f"{t_mid + HOLD_TIME} s",
-            "master": {"type": "gauss_seidel", "step": "1 ms"},
-            "components": {
-                "controller": None,
-                "pump_main": {"parameters": {"mode": "profile", "profile": [{"t": "0 s", "q": f"{q_main!r} m^3/s"}],
-                                             "fidelity": "mean"}},
-                "pump_cell": {"parameters": {"mode": "profile", "profile": "0 m^3/s", "fidelity": "mean"}},
-                "valve_left": {"parameters": {"initial_command": f"{cl[0]!r} V", "initial_p_gauge": f"{p_first[0]!r} Pa"}},
-                "valve_right": {"parameters": {"resistance_factor": 0.005, "initial_command": f"{cr[0]!r} V",
-                                               "initial_p_gauge": f"{p_first[1]!r} Pa"}},
-                "src_left": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cl)}},
-                "src_right": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cr)}}},
-            "connections": [["src_left.command", "valve_left.command"], ["src_right.command", "valve_right.command"]],
-            "outputs": ["chip.x_stagnation"]}
-    raw = resolve_scenario(scen, STIFF)
-    out = run_scenario(ScenarioSpec.model_validate(raw), raw, None, progress=False, plots=False)
-    assert out.complete, out.error
-    t, xs = out.arrays["time"], out.arrays["chip.x_stagnation"]
+    t, xs = _x_s_under_command_steps(ts, cl, cr, f"{q_main!r} m^3/s", p_first)
     x_p1, x_m, x_p2 = (xs[np.searchsorted(t, tk) - 1] for tk in (t_mid - HOLD_TIME, t_mid, t_mid + HOLD_TIME))
     return (0.5 * (x_p1 + x_p2) - x_m) / ((cl[1] - cr[1]) - (cl[2] - cr[2]))
 

@@ -196,7 +196,7 @@ def radius_gain(renderer, n_frames: int = 200, seed: int = 0, D: float = 0.1, R_
 class ContourGain:
     """The contour's calibrated size errors of a calibration entry, against the true radius R:
     the D gain 1 + k(R) (mean measured D / true D) and the radius bias (mean measured radius
-    R_m(R) = R (1 + b(R)): +5.3 % at R = 3 um with the 40x, +11.5 % at 5 um with the 20x).
+    R_m(R) = R (1 + b(R)): +5.1 % at R = 3 um with the 40x, +11.6 % at 5 um with the 20x).
     Monotone cubic (PCHIP) in R over the radius table (k falls roughly as R^-5 below 6 um, so a
     linear interpolation would over-correct between grid points), held beyond it; the one
     R = 5 um value without a table; no error without a calibration."""
@@ -204,39 +204,40 @@ class ContourGain:
     def __init__(self, entry: dict | None):
         from scipy.interpolate import PchipInterpolator
 
-        self.table = None
-        self.k0 = 0.0
+        self.k0 = float(entry["gain_error"]) if entry and "D" in entry else 0.0
+        self._k = self._to_measured = self._to_true = None
         if entry and "R_gain" in entry:
             R = np.asarray(entry["R_gain"], float)
             Rm = R * (1.0 + np.asarray(entry["radius_error_R"], float))
             if np.any(np.diff(Rm) <= 0):
                 raise ValueError("measured radius not increasing with the true one in the calibration")
-            self.table = (PchipInterpolator(R, entry["gain_error_R"]), PchipInterpolator(R, Rm),
-                          PchipInterpolator(Rm, R), (R[0], R[-1]), (Rm[0], Rm[-1]))
-        elif entry and "D" in entry:
-            self.k0 = float(entry["gain_error"])
+            self._k = PchipInterpolator(R, entry["gain_error_R"]), R[0], R[-1]
+            self._to_measured = PchipInterpolator(R, Rm), R[0], R[-1]
+            self._to_true = PchipInterpolator(Rm, R), Rm[0], Rm[-1]
 
     def k(self, R: float) -> float:
         """Gain error of the contour's D for a cell of true radius R."""
-        if self.table is None:
+        if self._k is None:
             return self.k0
-        return float(self.table[0](np.clip(R, *self.table[3])))
+        f, lo, hi = self._k
+        return float(f(min(max(R, lo), hi)))
+
+    @staticmethod
+    def _radius(table, R: float) -> float:
+        """A radius map, the same relative error held beyond its table."""
+        if table is None:
+            return R
+        f, lo, hi = table
+        Rc = min(max(R, lo), hi)
+        return float(f(Rc)) * R / Rc
 
     def measured_radius(self, R: float) -> float:
         """Mean measured radius of a cell of true radius R."""
-        if self.table is None:
-            return R
-        lo, hi = self.table[3]
-        Rc = min(max(R, lo), hi)
-        return float(self.table[1](Rc)) * R / Rc
+        return self._radius(self._to_measured, R)
 
     def true_radius(self, R_measured: float) -> float:
         """The true radius whose mean measured radius is R_measured (the inverse map)."""
-        if self.table is None:
-            return R_measured
-        lo, hi = self.table[4]
-        Rc = min(max(R_measured, lo), hi)
-        return float(self.table[2](Rc)) * R_measured / Rc
+        return self._radius(self._to_true, R_measured)
 
 
 def defocus_gain(renderer, n_frames: int = 60, seed: int = 0, R: float = 5e-6, D: float = 0.03,
