@@ -3,7 +3,7 @@
 Issue 16 part B: gathers the one_run.py summaries of this session (LOG_DIR/NAME.log, the JSON
 line one_run.py prints) with the command of each into scenarios/results/envelope/s7b_runs.json;
 the commands are the RUNS table below (run from the repository root, RUN_DIR = LOG_DIR/NAME;
-since envelope.HIGH_FPS_MASTER_STEP the runs at the main job's 2 ms master state it)."""
+the runs at the then main job's 2 ms master state it, as the envelope set 0.25 ms above 60 fps)."""
 import json
 import sys
 from pathlib import Path
