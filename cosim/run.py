@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.integrate import trapezoid
 import yaml
 
 from .component import ComponentError
@@ -47,11 +48,20 @@ def make_master(spec: ScenarioSpec, system):
         raise ScenarioError("master", m.type, str(exc)) from None
 
 
-def _reduce(values: np.ndarray, how: str) -> float:
+def time_mean(t: np.ndarray, v: np.ndarray) -> float:
+    """Time average of a recorded signal (trapezoid).  A record is per master step or event,
+    so its samples are not evenly spaced and cluster at events (frames, DAC latches, pump
+    micro-steps): a plain sample mean would weight those instants."""
+    if len(v) < 2 or t[-1] <= t[0]:
+        return float(np.mean(v))
+    return float(trapezoid(v, t) / (t[-1] - t[0]))
+
+
+def _reduce(t: np.ndarray, values: np.ndarray, how: str) -> float:
     if len(values) == 0:
         return float("nan")
     return float({"final": lambda v: v[-1], "initial": lambda v: v[0], "max": np.max, "min": np.min,
-                  "mean": np.mean, "rms": lambda v: np.sqrt(np.mean(v ** 2))}[how](values))
+                  "mean": lambda v: time_mean(t, v), "rms": lambda v: np.sqrt(time_mean(t, v ** 2))}[how](values))
 
 
 def _load_callable(ref: str, path: str):
@@ -77,7 +87,7 @@ def summarise(spec: ScenarioSpec, raw: dict, arrays: dict) -> dict:
             raise ScenarioError(f"summary.{key}.reduce", how, f"must be one of {', '.join(REDUCTIONS)}")
         if item["of"] not in arrays:
             raise ScenarioError(f"summary.{key}.of", item["of"], "is not a recorded output")
-        summary[key] = _reduce(arrays[item["of"]], how)
+        summary[key] = _reduce(arrays["time"], arrays[item["of"]], how)
     return summary
 
 

@@ -134,6 +134,10 @@ def test_summary_statistics_are_time_averages_on_an_event_grid():
     assert s["position_error_rms_um"] == pytest.approx(A / math.sqrt(2) * 1e6, rel=1e-3)
     assert s["highest_strain_rate_held_per_s"] == pytest.approx(e0, abs=1e-3 * c)
     assert math.sqrt(np.mean((A * wave) ** 2)) > 1.2 * A / math.sqrt(2)      # what a sample mean reads
+    from cosim.run import _reduce                 # a scenario's `summary: {reduce: mean | rms}`
+    whole = t <= 2.0                              # four whole periods
+    assert _reduce(t[whole], (e0 + c * wave)[whole], "mean") == pytest.approx(e0, abs=1e-3 * c)
+    assert _reduce(t[whole], (A * wave)[whole], "rms") == pytest.approx(A / math.sqrt(2), rel=1e-3)
 
 
 @pytest.mark.slow   # ~25-40 s idle: the fast set is kept under its 10-minute limit

@@ -35,7 +35,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import trapezoid
+
+from cosim.run import time_mean
 
 
 def _get(results, *names):
@@ -58,15 +59,6 @@ def _not_lost_status(t, phase, held, level) -> dict:
     return dict(status="held_to_end", status_reason=f"run ended at t = {t[-1]:.4g} s in phase {last}{where}")
 
 
-def _time_mean(t, v, idx) -> float:
-    """Time average of a recorded signal over the contiguous samples ``idx`` (trapezoid): the
-    record is per event, so its samples are not evenly spaced and sit where events are (frames,
-    DAC latches, pump micro-steps); a plain sample mean weights those instants."""
-    if len(idx) < 2 or t[idx[-1]] <= t[idx[0]]:
-        return float(np.mean(v[idx]))
-    return float(trapezoid(v[idx], t[idx]) / (t[idx[-1]] - t[idx[0]]))
-
-
 def _last_half(t, idx):
     """The samples of ``idx`` in the second half of its time span."""
     return idx[t[idx] >= 0.5 * (t[idx[0]] + t[idx[-1]])]
@@ -85,10 +77,10 @@ def _completed_levels(out, t, phase, level, lost, e, e_est):
             continue                                  # lost on (or still in) this level
         out["levels_completed"] += 1
         idx = _last_half(t, np.flatnonzero(ramp & (level == lv)))
-        e_level = _time_mean(t, e, idx)
+        e_level = time_mean(t[idx], e[idx])
         out["highest_strain_rate_held_per_s"] = max(out["highest_strain_rate_held_per_s"], e_level)
         if e_est is not None:
-            errs.append(abs(_time_mean(t, e_est, idx) / e_level - 1.0))
+            errs.append(abs(time_mean(t[idx], e_est[idx]) / e_level - 1.0))
     if errs:
         out["strain_rate_estimate_error_rel"] = max(errs)
 
@@ -125,7 +117,7 @@ def summarise(results, scenario=None) -> dict:
     if np.any(held):
         out["capture_time_s"] = float(t[int(np.argmax(held))])
         if x is not None:
-            out["position_error_rms_um"] = math.sqrt(_time_mean(t, x ** 2, np.flatnonzero(held))) * 1e6
+            out["position_error_rms_um"] = math.sqrt(time_mean(t[held], x[held] ** 2)) * 1e6
     level = _get(results, "controller.level")
     if level is not None and e is not None:
         _completed_levels(out, t, phase, level, lost, e, _get(results, "controller.strain_rate_est"))
