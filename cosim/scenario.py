@@ -50,12 +50,13 @@ class MasterSpec(_Strict):
     base: Literal["jacobi", "gauss_seidel"] | None = None
     control: Literal["local", "global"] | None = None
     rates: dict[str, int] | None = None
-    method: Literal["Radau", "BDF", "LSODA", "CVODES"] | None = None
+    method: Literal["Radau", "BDF", "LSODA", "Rodas", "CVODES"] | None = None
     rtol: float | None = Field(None, gt=0)
     loop_solver: Literal["fixed_point", "newton"] | None = None
     compiled: bool | None = None
     jit: bool | None = None
     co_simulate: list[str] | None = None
+    event_grid: int | None = Field(None, ge=1, le=1000)
 
     @field_validator("step", "min_step", "max_step", mode="before")
     @classmethod
@@ -64,7 +65,7 @@ class MasterSpec(_Strict):
 
     def master_options(self) -> dict:
         return {k: getattr(self, k) for k in ("tolerance", "atol", "min_step", "max_step", "base", "control",
-                                              "rates", "method", "rtol", "compiled", "jit", "co_simulate") if getattr(self, k) is not None}
+                                              "rates", "method", "rtol", "compiled", "jit", "co_simulate", "event_grid") if getattr(self, k) is not None}
 
 
 class ComponentSpec(_Strict):

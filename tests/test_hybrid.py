@@ -25,11 +25,12 @@ def stiff_pair():
                   [Connection("mass.v", "damper.v"), Connection("damper.F", "mass.F")])
 
 
+@pytest.mark.parametrize("method", ["Radau", "Rodas"])
 @pytest.mark.parametrize("tol", [1e-2, 1e-3, 1e-4, 1e-5, 1e-6])
-def test_oscillator_global_error_meets_the_tolerance(tol):
+def test_oscillator_global_error_meets_the_tolerance(tol, method):
     """Global error of every state at 3 s (about 6 periods of the fast mode) <= 3 tol."""
     system = oscillator()
-    m = MASTERS["hybrid"](system, 0.1, tolerance=tol)
+    m = MASTERS["hybrid"](system, 0.1, tolerance=tol, method=method)
     trace = []
     m.run(3.0, on_step=lambda t: trace.append((t, np.r_[system.components["m1"].x, system.components["m2"].x])))
     t = np.array([r[0] for r in trace])
@@ -50,16 +51,28 @@ def test_work_grows_as_the_tolerance_tightens():
     assert 1.3 < steps[2] / steps[1] < 4.0
 
 
+def test_rodas_steps_grow_as_an_order_4_method():
+    """RODAS4's error estimate is O(h^4): steps grow like tol^(-1/4), x 100^(1/4) = 3.2 per two
+    decades (order 5: 2.5, order 3: 4.6); measured 3.0 on the oscillator."""
+    steps = []
+    for tol in (1e-4, 1e-6):
+        m = MASTERS["hybrid"](oscillator(), 0.1, tolerance=tol, method="Rodas")
+        m.run(1.0)
+        steps.append(m.solver_steps)
+    assert 2.7 < steps[1] / steps[0] < 3.8, steps
+
+
 def test_stiff_two_way_coupling_gauss_seidel_cannot_carry_it():
     with pytest.raises(ComponentError):
         MASTERS["gauss_seidel"](stiff_pair(), 1e-3).run(0.05)
 
 
+@pytest.mark.parametrize("method", ["Radau", "Rodas"])
 @pytest.mark.parametrize("tol", [1e-3, 1e-6])
-def test_stiff_two_way_coupling_is_integrated_to_tolerance(tol):
+def test_stiff_two_way_coupling_is_integrated_to_tolerance(tol, method):
     """tau = m / (A_p^2 R) = 1 us, R C = 0.1 us, spring mode 10 ms: hybrid at 1 ms exchange."""
     system = stiff_pair()
-    m = MASTERS["hybrid"](system, 1e-3, tolerance=tol)
+    m = MASTERS["hybrid"](system, 1e-3, tolerance=tol, method=method)
     rows = []
     m.run(0.05, on_step=lambda t: rows.append((t, *system.components["mass"].x, *system.components["damper"].x)))
     rows = np.array(rows)
@@ -69,13 +82,32 @@ def test_stiff_two_way_coupling_is_integrated_to_tolerance(tol):
     assert m.solver_steps < 500          # implicit: the step is not limited by the 1 us mode
 
 
-def test_bouncing_ball_impacts_are_located_to_1e_9_s():
+@pytest.mark.parametrize("method", ["Radau", "Rodas"])
+def test_bouncing_ball_impacts_are_located_to_1e_9_s(method):
     ball = BouncingBall("b")
-    m = MASTERS["hybrid"](System({"b": ball}, []), 0.5, tolerance=1e-6)
+    m = MASTERS["hybrid"](System({"b": ball}, []), 0.5, tolerance=1e-6, method=method)
     m.run(3.5)
     expected = impact_times(len(ball.impacts))
     assert len(ball.impacts) >= 5
     assert np.max(np.abs(np.array(ball.impacts) - expected)) < 1e-9
+
+
+@pytest.mark.parametrize("grid", [1, 4])
+def test_cvodes_redoes_an_interval_with_a_state_event_by_radau(grid):
+    """``method: CVODES`` checks the indicators on its output grid; an interval where one
+    changes sign is redone by Radau with root finding, so no impact is lost and each is located
+    on the integrated trajectory, not at a grid point (12.5-50 ms apart): within 3e-5 s of the
+    exact time at tolerance 1e-6 (CVODES's trajectory: 2e-7 s at the first impact, growing
+    through the velocities); only those intervals are redone, the rest are one CVODES call each."""
+    ball = BouncingBall("b")
+    m = MASTERS["hybrid"](System({"b": ball}, []), 0.05, tolerance=1e-6, method="CVODES", event_grid=grid)
+    m.run(3.5)
+    expected = impact_times(20)
+    expected = expected[expected < 3.5]
+    assert len(ball.impacts) == len(expected) >= 5
+    assert np.max(np.abs(np.array(ball.impacts) - expected)) < 3e-5
+    assert m.redone_intervals == len(ball.impacts)
+    assert m.cvodes_intervals >= 3.5 / 0.05 - 2 * len(ball.impacts)
 
 
 class Hold(DiscreteComponent):
@@ -247,13 +279,15 @@ def _run_fluidic_valve_bench(master: str, duration: str = "40 ms"):
     return out
 
 
-def test_hybrid_equals_the_monolithic_reference_on_the_fluidic_valve_bench():
+@pytest.mark.parametrize("method", ["Radau", pytest.param("Rodas", marks=pytest.mark.slow)])   # Rodas: 7 s loaded
+def test_hybrid_equals_the_monolithic_reference_on_the_fluidic_valve_bench(method):
     """Pumps + chip + two valves, the left one driven shut from 20 ms: hybrid at 1e-4 against
-    the monolithic solve at 1e-8 (both co-integrate; error per signal relative to its range)."""
+    the monolithic solve at 1e-8 (both co-integrate; error per signal relative to its range).
+    Rodas runs the compiled block with its exact dF/dt (the pumps' and valves' profiles)."""
     from components.studies.benchmarks import FLUIDIC_SIGNALS, errors
     run = _run_fluidic_valve_bench
     ref = run("master={type: monolithic, step: 1 ms, rtol: 1e-8}")
-    hyb = run("master={type: hybrid, step: 1 ms, tolerance: 1e-4}")
+    hyb = run("master={type: hybrid, step: 1 ms, tolerance: 1e-4, method: %s}" % method)
     gs = run("master={type: gauss_seidel, step: 1 ms}")
     e_h = max(errors(hyb.arrays, ref.arrays, FLUIDIC_SIGNALS).values())
     e_gs = max(errors(gs.arrays, ref.arrays, FLUIDIC_SIGNALS).values())

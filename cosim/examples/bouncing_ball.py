@@ -32,6 +32,12 @@ class BouncingBall(ContinuousComponent):
     def outputs(self, t, x, u):
         return np.array([x[0], x[1]])
 
+    def casadi_form(self):
+        """The same f and g as a CasADi Function (the compiled block, e.g. ``method: CVODES``)."""
+        import casadi as ca
+        t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 2), ca.SX.sym("u", 0)
+        return ca.Function("ball_equations", [t, x, u], [ca.vertcat(x[1], -self.p.g), ca.vertcat(x[0], x[1])])
+
     def event_indicators(self, t, x, u):
         return np.array([x[0]])
 

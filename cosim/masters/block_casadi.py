@@ -6,10 +6,10 @@ vector P (outputs of discrete/co-simulation components and unconnected inputs, h
 events).  Outputs are composed in the same order as ``ContinuousBlock.load`` (state-only
 components, then those with direct feedthrough in dependency order), so
 
-    dX/dt = F(t, X, P),   J = dF/dX (exact, by CasADi's algorithmic differentiation),
+    dX/dt = F(t, X, P),   J = dF/dX, F_t = dF/dt (exact, by CasADi's algorithmic differentiation),
     (Y, U) = G(t, X, P)   (every block output and input, to make the components consistent)
 
-are three compiled functions evaluated through CasADi's zero-copy buffers (a call from Python
+are four compiled functions evaluated through CasADi's zero-copy buffers (a call from Python
 costs ~1 us plus the arithmetic; the plain ``Function.__call__`` costs ~0.2-0.5 ms in
 conversions).  ``jit`` compiles them to machine code with the system C compiler (a few seconds
 at set-up; ~5x faster evaluation than the SX virtual machine).  A block with an algebraic loop
@@ -103,8 +103,10 @@ class CompiledBlock:
         self.F = ca.Function("block_F", [t, X, P], [dX], opts)
         self.J = ca.Function("block_J", [t, X, P], [ca.densify(ca.jacobian(dX, X))], opts)
         self.G = ca.Function("block_G", [t, X, P], [ca.vertcat(*ys), ca.vertcat(*us)], opts)
+        self.Ft = ca.Function("block_Ft", [t, X, P], [ca.densify(ca.jacobian(dX, t))], opts)
         self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
-        self._F, self._J, self._G = (_Buffered(f, [self._t, self._x, self._p]) for f in (self.F, self.J, self.G))
+        self._F, self._J, self._G, self._Ft = (_Buffered(f, [self._t, self._x, self._p])
+                                               for f in (self.F, self.J, self.G, self.Ft))
         self._yoff, self._uoff = block._yoff, block._uoff
         y, u = block._yoff, block._uoff
         self._parts = [(comp, sl, slice(int(y[k]), int(y[k + 1])), slice(int(u[k]), int(u[k + 1])))
@@ -136,6 +138,12 @@ class CompiledBlock:
         self._t[0] = t
         self._x[:] = X
         return self._J()[0].copy()
+
+    def time_derivative(self, t: float, X: np.ndarray) -> np.ndarray:
+        """dF/dt at (t, X) (a Rosenbrock step's non-autonomous term)."""
+        self._t[0] = t
+        self._x[:] = X
+        return self._Ft()[0].ravel().copy()
 
     def load(self, t: float, X: np.ndarray) -> None:
         """Set every block component's state, outputs and inputs at (t, X)."""

@@ -46,14 +46,22 @@ getrf/getrs directly (``lapack_lu``; scipy.linalg's lu_factor/lu_solve cost ~0.3
 wrappers on the main job's 29-state block, getrf + getrs ~0.02-0.05 ms).
 
 ``method: CVODES`` (SUNDIALS through CasADi, ``CvodesInterval``) integrates each
-communication interval in one compiled call from a cold start; it needs the compiled block and
-no state events (the main job's co-integrated cell transport has them: its phase changes, so
-CVODES runs it with ``co_simulate: [transport, cell]``).  Measured (BENCHMARKS.md, issue 14 fourth session): on bench_fluidic_valve
+communication interval in one compiled call from a cold start; it needs the compiled block.
+State events: the indicators are evaluated on CVODES's output grid (``event_grid`` points per
+interval, default 4); an interval where one changes sign is redone by Radau with root finding
+(the rest of the run stays with CVODES).  Measured (BENCHMARKS.md, issue 14 fourth session): on bench_fluidic_valve
 (0.15 s) 1.3-2x faster than Radau at equal error, its error per tolerance larger (4.9 at 1e-5
-with rtol = 0.1 tol, hence ``CVODES_SAFETY``); on the main job (`cosim bench --only realtime`)
-CVODES at 3e-5 is 1.4x Radau's speed with the ideal camera (0.8x rendered) at a cell-trajectory
-error of 0.14 um against Radau's 0.078 um and Gauss-Seidel 1 ms's 0.087 um, so not at equal
-error: every 5 ms interval restarts its BDF at order 1.  Radau stays the default.
+with rtol = 0.1 tol, hence ``CVODES_SAFETY``).  On the main job with transport and cell
+co-integrated (issue 14 eighth session, 12 s, ideal camera, one process): simulation CPU 7.3 s
+at tolerance 1e-3 and 8.3 s at 1e-4 against Radau's 8.3 s, at a cell-trajectory error of 0.146 /
+0.027 um against Radau's 0.021 um (1199 intervals in one call, 2 redone): no gain at equal error,
+every interval restarts its BDF at order 1.
+
+``method: Rodas`` (cosim.masters.rodas: RODAS4, Rosenbrock, order 4, L-stable) takes one
+Jacobian, one LU and six right-hand sides per step, no Newton iteration; its global error per
+tolerance on the oscillator is 4.2-4.8 with rtol = 0.1 tol, so it is handed rtol = 0.03 tol
+(``RODAS_SAFETY``): 1.25-1.44 tol over 1e-2 .. 1e-6.  On the main job it is faster than Radau
+at a smaller trajectory error (BENCHMARKS.md, issue 14 eighth session).
 
 The main job (hold_and_ramp) has every physical part in the block: pumps, chip, valves, the
 cell transport and the reduced cell (their continuous forms, issue 14 seventh session), so its
@@ -86,8 +94,9 @@ from scipy.optimize import brentq
 from ..component import ComponentError, ContinuousComponent, DiscreteComponent, Status
 from .base import Master
 from .block import ContinuousBlock
+from .rodas import Rodas
 
-SOLVERS = {"Radau": Radau, "BDF": BDF, "CVODES": None}
+SOLVERS = {"Radau": Radau, "BDF": BDF, "Rodas": Rodas, "CVODES": None}
 
 
 def lapack_lu(solver) -> None:
@@ -107,6 +116,7 @@ def lapack_lu(solver) -> None:
     solver.lu, solver.solve_lu = lu, solve_lu
 
 
+RODAS_SAFETY = 0.3    # on top of ``safety``: with rtol = 0.1 tol RODAS4's global error on the two-mass oscillator was 4.2-4.8 tol at 1e-2 .. 1e-6
 CVODES_SAFETY = 0.3   # on top of ``safety``: with rtol = 0.1 tol CVODES's global error on bench_fluidic_valve was 4.9 tol at 1e-5 (40 ms)
 
 
@@ -118,23 +128,27 @@ class CvodesInterval:
     The block is integrated in scaled time and states, tau = (t - t0) / h in [0, 1] and
     z = X / s (s: the states' nominal values), dz/dtau = h F(t0 + tau h, s z, P) / s, so one
     compiled integrator serves every interval and CVODES's scalar absolute tolerance is the
-    per-state atol_i = rtol s_i of the Radau path."""
+    per-state atol_i = rtol s_i of the Radau path.  The states are returned at tau = j / grid,
+    j = 1 .. grid (CVODES's own interpolant between its steps), where the master checks the
+    state-event indicators."""
 
-    def __init__(self, compiled, scale: np.ndarray, rtol: float, max_steps: int):
+    def __init__(self, compiled, scale: np.ndarray, rtol: float, max_steps: int, grid: int = 1):
         import casadi as ca
         n, n_p = len(scale), len(compiled._p)
         z, tau, q = ca.SX.sym("z", n), ca.SX.sym("tau"), ca.SX.sym("q", 2 + n_p)
         s = ca.DM(scale)
         ode = q[1] * compiled.F(q[0] + tau * q[1], s * z, q[2:]) / s
-        self.fun = ca.integrator("block_cvodes", "cvodes", {"x": z, "p": q, "t": tau, "ode": ode}, 0.0, 1.0,
-                                 {"abstol": rtol, "reltol": rtol, "max_num_steps": int(max_steps)})
+        self.taus = np.arange(1, grid + 1) / grid
+        self.fun = ca.integrator("block_cvodes", "cvodes", {"x": z, "p": q, "t": tau, "ode": ode}, 0.0,
+                                 list(self.taus), {"abstol": rtol, "reltol": rtol, "max_num_steps": int(max_steps)})
         self.scale = np.asarray(scale, float)
         self._p = compiled._p
 
     def __call__(self, t0: float, t1: float, X: np.ndarray) -> np.ndarray:
+        """The states at t0 + tau_j (t1 - t0), one column per grid point (the last at t1)."""
         q = np.concatenate([[t0, t1 - t0], self._p])
         z = self.fun(x0=X / self.scale, p=q)["xf"]
-        return np.asarray(z, float).ravel() * self.scale
+        return np.asarray(z, float).reshape(len(self.scale), -1) * self.scale[:, None]
 
 
 def classify(system, co_simulate=()) -> tuple[list[str], list[str], list[str]]:
@@ -162,7 +176,7 @@ class HybridMaster(Master):
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
-                 jit=False, co_simulate=()):
+                 jit=False, co_simulate=(), event_grid=4):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
         cont, disc, cosim = classify(system, tuple(co_simulate or ()))
@@ -174,16 +188,16 @@ class HybridMaster(Master):
         self._modal = [n for n, c in zip(self.block.names, self.block.comps) if len(c.discrete_state())]
         self.discrete, self.cosim = disc, cosim
         self.tolerance, self.safety = float(tolerance), float(safety)
-        self.solver_class = SOLVERS[method]
-        self._radau = method == "Radau"
+        self.solver_class = SOLVERS[method] or Radau   # CVODES: Radau redoes an interval with a state event
+        self._radau = self.solver_class in (Radau, Rodas)   # solvers whose step size survives a restart
         self._cvodes = None
         if method == "CVODES":
-            if not self.compiled or self.block.has_indicators:
-                raise ValueError("hybrid method CVODES needs a compiled block (every component with a CasADi "
-                                 "form) without state events")
+            if not self.compiled:
+                raise ValueError("hybrid method CVODES needs a compiled block (every component with a CasADi form)")
             scale = np.concatenate([np.asarray(c.state_nominal(), float) for c in self.block.comps])
             self._cvodes = CvodesInterval(self.block.compiled, scale, CVODES_SAFETY * self.safety * self.tolerance,
-                                          max_steps)
+                                          max_steps, int(event_grid) if self.block.has_indicators else 1)
+        self.cvodes_intervals = self.redone_intervals = 0
         self.max_steps, self.event_delta, self.event_tol = int(max_steps), float(event_delta), float(event_tol)
         self.min_step = float(min_step)
         self.atol = None if atol is None else float(atol)
@@ -197,7 +211,7 @@ class HybridMaster(Master):
         self._X = self.block.stack()
         self._scale = np.concatenate([np.asarray(c.state_nominal(), float) for c in self.block.comps]) \
             if self.block.comps else np.zeros(0)
-        self._solver, self._pending = None, None
+        self._solver, self._pending, self._z_t = None, None, None
         self._J, self._last_h = None, None
         self._outside = None
         self._h_comm = self.h
@@ -219,19 +233,24 @@ class HybridMaster(Master):
 
     def _start(self, t, X, t_bound, keep_step=True):
         self._scale = np.maximum(self._scale, np.abs(X))
-        rtol = self.safety * self.tolerance
+        rtol = self.safety * self.tolerance * (RODAS_SAFETY if self.solver_class is Rodas else 1.0)
         atol = rtol * self._scale if self.atol is None else self.atol
         self._block_event = self._bound(t)
         keep = self._last_h is not None and keep_step
         opts = {"first_step": min(self._last_h, t_bound - t)} if keep else {}
         self._jac_calls = 0
-        self._solver = self.solver_class(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
-                                         jac=self._jacobian, **opts)
-        lapack_lu(self._solver)     # the block Jacobian is dense
+        if self.solver_class is Rodas:   # a Rosenbrock step needs the Jacobian at its own start
+            ft = self.block.compiled.time_derivative if self.compiled else None
+            self._solver = Rodas(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol, time_derivative=ft,
+                                 jac=lambda t, y: self.block.jacobian(t, y, self._scale), **opts)
+        else:
+            self._solver = self.solver_class(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
+                                             jac=self._jacobian, **opts)
+            lapack_lu(self._solver)     # the block Jacobian is dense
         if keep and self._radau:   # the size it wanted before the restart (BDF's differences are scaled to h)
             self._solver.h_abs = self._last_h
         self._dense = None
-        self._z = self.block.indicators(t, X)
+        self._z, self._z_t = self.block.indicators(t, X), t
         self.restarts += 1
 
     def _jacobian(self, t, y):
@@ -290,14 +309,7 @@ class HybridMaster(Master):
         if len(self._X) == 0:
             self.block.load(t_end, self._X)
             return t_end
-        if self._cvodes is not None:
-            block_event = self._bound(t)   # from the state at t (a pulse pump's next micro-step)
-            self._X = self._cvodes(t, t_end, self._X)
-            self.solver_steps += 1
-            self.block.load(t_end, self._X)
-            if t_end >= block_event:       # a block time event ends the interval: states re-set there
-                self._X = self.block.apply_time_events(t_end, self._X)
-                self.block.load(t_end, self._X)
+        if self._cvodes is not None and self._solver is None and self._cvodes_interval(t, t_end):
             return t_end
         if self._solver is None:
             self._start(t, self._X, t_end)
@@ -325,11 +337,38 @@ class HybridMaster(Master):
                 self._z = self._z_next
         self._X = s.y.copy()
         self.block.load(s.t, self._X)
+        self._z_t = s.t
         if s.t >= self._block_event:      # a block time event: F is discontinuous there, states may be re-set
             self._X = self.block.apply_time_events(s.t, self._X)
             self.block.load(s.t, self._X)
             self._solver = None
+        if self._cvodes is not None:      # the interval with the state event is done: CVODES again
+            self._solver = None
         return s.t
+
+    def _cvodes_interval(self, t, t_end):
+        """The interval [t, t_end] in one CVODES call; False (nothing changed) when an
+        indicator changes sign at one of its grid points: Radau then redoes the interval and
+        locates the state event."""
+        block_event = self._bound(t)   # from the state at t (a pulse pump's next micro-step)
+        Xs = self._cvodes(t, t_end, self._X)
+        if self.block.has_indicators:
+            z = self._z if self._z_t == t else self.block.indicators(t, self._X)
+            for tau, X in zip(self._cvodes.taus, Xs.T):
+                z_next = self.block.indicators(t + tau * (t_end - t), X)
+                if ((z != 0) & (np.sign(z_next) != np.sign(z))).any():
+                    self.redone_intervals += 1
+                    return False
+                z = z_next
+            self._z, self._z_t = z, t_end
+        self._X = Xs[:, -1].copy()
+        self.solver_steps += 1
+        self.cvodes_intervals += 1
+        self.block.load(t_end, self._X)
+        if t_end >= block_event:       # a block time event ends the interval: states re-set there
+            self._X = self.block.apply_time_events(t_end, self._X)
+            self.block.load(t_end, self._X)
+        return True
 
     # ---- discrete and co-simulation components -------------------------------------------------
     def _due(self, name, t):
@@ -433,5 +472,6 @@ class HybridMaster(Master):
 
     def stats_extra(self) -> dict:
         return {"compiled": self.compiled, "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
+                "cvodes_intervals": self.cvodes_intervals, "redone_intervals": self.redone_intervals,
                 "njev": self.block.njev,
                 "samples": dict(self.samples)}
