@@ -18,7 +18,7 @@ description: >
 assembly: components.device:STRETCHER
 duration: 13 s
 seed: 0
-master: {type: hybrid, step: 50 ms, tolerance: 1e-3}   # transport and cell co-integrated, steps at events: 0.015 um RMS from the reference against 0.019 um co-simulated at 2 ms, 2.2-2.7x faster (BENCHMARKS.md, issue 14 session 7)
+master: {type: hybrid, step: 50 ms, tolerance: 1e-3, method: Rodas}   # transport and cell co-integrated, steps at events (session 7); RODAS4: 0.018 um RMS from the reference against Radau's 0.021 um, 0.80x its simulation CPU (BENCHMARKS.md, issue 14 session 8)
 components:
   valve_right:
     parameters: {resistance_factor: 0.005}

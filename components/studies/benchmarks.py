@@ -61,7 +61,7 @@ FLUIDIC_SIGNALS = ["chip.p_inlet", "chip.p_centre", "chip.p_valve_left", "chip.p
 HR_SIGNALS = ["chip.p_inlet", "chip.p_valve_left", "valve_left.gap", "valve_right.gap",
               "transport.x", "transport.y", "cell.D"]
 HR_HYBRID_STEP = 50e-3  # hold_and_ramp.yaml's: transport and cell co-integrated, the master steps at events (<= 50 ms)
-HR_COSIM_PARTS = "[transport, cell]"   # co-simulated by the CVODES rows (CVODES takes no state events) and the s6 default
+HR_COSIM_PARTS = "[transport, cell]"   # co-simulated by the work-precision CVODES rows of hold_and_ramp (as measured in session 4)
 HR_FAST = ["components.camera.parameters.fidelity=ideal", "components.cell.type=components.cell.reduced:ReducedCell"]
 
 
@@ -219,20 +219,18 @@ def realtime(quick: bool, log) -> dict:
     """Real-time factors (device time / wall time of the simulation itself, summary.json's
     ``device_time_s`` / ``wall_time_s``; and per CPU second, the master's ``cpu_time_s``) of
     hold_and_ramp, ideal and rendered camera, for Gauss-Seidel at 1 ms, the hybrid master
-    (Radau, compiled, jit) as the main job runs it (transport and cell co-integrated, steps at
-    events, at most 50 ms apart), as session 6 ran it (transport and cell co-simulated at 2 ms)
-    and with CVODES at tolerance 3e-5 (transport and cell co-simulated at 2 ms: CVODES takes no
-    state events), interleaved in this process, each with its cell-trajectory error against
-    HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
+    (compiled, jit; transport and cell co-integrated, steps at events, at most 50 ms apart) as
+    the main job runs it (RODAS4, issue 14 session 8), with Radau (the session-7 default) and
+    with CVODES at tolerance 1e-4 (state events on its output grid, redone by Radau),
+    interleaved in this process, each with its cell-trajectory error against HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
     hybrid master through the valves' ``held_inputs``), so the reference is the same model."""
     dur = "duration=4 s" if quick else "duration=12 s"
     masters = {"reference": HR_REFERENCE,
                "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
-               "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
-               "hybrid_2ms_cosim": "master={type: hybrid, step: 2 ms, tolerance: 1e-3, jit: true, co_simulate: %s}"
-                                   % HR_COSIM_PARTS,
-               "hybrid_cvodes": "master={type: hybrid, step: 2 ms, tolerance: 3e-5, method: CVODES, co_simulate: %s}"
-                                % HR_COSIM_PARTS}
+               "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas}" % HR_HYBRID_STEP,
+               "hybrid_radau": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
+               "hybrid_cvodes": "master={type: hybrid, step: %r s, tolerance: 1e-4, jit: true, method: CVODES}"
+                                % HR_HYBRID_STEP}
     out = {"setup": f"hold_and_ramp.yaml, {dur.split('=')[1]}, reference {HR_REFERENCE.split('=', 1)[1]}, "
                     f"load {'%.2f %.2f %.2f' % os.getloadavg()} at start"}
     for camera in ("ideal", "render"):

@@ -467,8 +467,13 @@ class HybridMaster(Master):
         self._events(reached)
         self.block.latch(reached)
         self._settle(reached)
-        self.stats.extra = self.stats_extra()
         return reached - t
+
+    def run(self, t_end, t0=0.0, on_step=None):
+        try:
+            return super().run(t_end, t0, on_step)
+        finally:
+            self.stats.extra = self.stats_extra()
 
     def stats_extra(self) -> dict:
         return {"compiled": self.compiled, "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,

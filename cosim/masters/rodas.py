@@ -53,6 +53,7 @@ def _lower(values, s):
 A = _lower(_A + _A[6:10] + [1.0], 6)   # rows 5 and 6: the last stages are stiffly accurate
 C = _lower(_C, 6)
 M = np.array(_A[6:10] + [1.0, 1.0])
+_STAGES = [(ALPHA[i], A[i, :i].copy(), C[i, :i].copy(), GAMMA_I[i]) for i in range(1, 6)]
 ORDER_ESTIMATE = 4.0   # the error estimate is O(h^4)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 6.0
 
@@ -125,10 +126,12 @@ class Rodas(OdeSolver):
             W.flat[self._diag] += 1.0 / (GAMMA * h)
             LU = self.lu(W)
             K[0] = self.solve_lu(LU, f0 + (GAMMA_I[0] * h) * f_t)
-            for i in range(1, 6):
-                rhs = fun(t + ALPHA[i] * h, y + A[i, :i] @ K[:i]) + (C[i, :i] / h) @ K[:i]
-                if GAMMA_I[i]:
-                    rhs += (GAMMA_I[i] * h) * f_t
+            for i, (alpha, a, c, g) in enumerate(_STAGES, 1):
+                Ki = K[:i]
+                rhs = fun(t + alpha * h, y + a @ Ki)
+                rhs += (c @ Ki) / h
+                if g:
+                    rhs += (g * h) * f_t
                 K[i] = self.solve_lu(LU, rhs)
             y_new = y + M @ K
             e = K[5] / (self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new)))
