@@ -104,6 +104,28 @@ def test_compiled_jacobian_matches_central_differences(device):
     assert np.max(np.abs(J - J_cd)[big] / np.abs(J_cd)[big]) < 1e-5
 
 
+def test_compiled_time_derivative_matches_central_differences():
+    """dF/dt (exact, for the Rosenbrock step) against central differences in t of the block's F
+    on bench_fluidic_valve, inside the main pump's 50 ms flow ramp (F depends on t there) and
+    after it (dF/dt = 0)."""
+    spec, _ = read_scenario(SCEN / "bench_fluidic_valve.yaml", ["master={type: hybrid, step: 1 ms, tolerance: 1e-3}"])
+    _system, _refs, _pruned, master = prepare(spec)
+    master.initialize(0.0)
+    block = master.block
+    assert master.compiled
+    X = block.stack()
+    block.load(0.0, X)
+    for t, moving in ((0.01, True), (0.03, True), (0.07, False)):
+        Ft = block.compiled.time_derivative(t, X)
+        h = 1e-7
+        Ft_cd = (block.rhs(t + h, X) - block.rhs(t - h, X)) / (2 * h)
+        big = np.abs(Ft_cd) > 1e-6 * np.max(np.abs(Ft_cd))
+        assert big.any() == moving, t
+        assert np.allclose(Ft[big], Ft_cd[big], rtol=1e-4), (t, np.max(np.abs(Ft - Ft_cd)[big] / np.abs(Ft_cd)[big]))
+        if not moving:
+            assert not Ft.any()
+
+
 def test_compiled_block_gives_the_same_run_as_the_numpy_path():
     """bench_fluidic_valve (pumps, chip, two valves, one driven shut), 40 ms at tolerance 1e-5:
     compiled and numpy block agree to the tolerance on every fluidic signal."""
