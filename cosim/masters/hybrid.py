@@ -4,8 +4,8 @@ Three kinds of components (DESIGN 3):
 
 * **continuous** (:class:`~cosim.component.ContinuousComponent`): their states are stacked
   into one ODE dX/dt = F(t, X) (:class:`~cosim.masters.block.ContinuousBlock`) and
-  integrated by one implicit, error-controlled solver (scipy's Radau, L-stable order 5, or
-  BDF) with the Jacobian assembled over the connection graph from the components' own
+  integrated by one implicit, error-controlled solver (scipy's Radau, L-stable order 5, BDF,
+  or the Rosenbrock RODAS4 of cosim.masters.rodas) with the Jacobian assembled over the connection graph from the components' own
   Jacobians (analytic, or forward differences of one component at a time).  Error control covers every state: the local
   error of state i is held below rtol |X_i| + atol_i, atol_i = rtol * max(nominal_i,
   max |X_i| so far) (``state_nominal``; a scalar ``atol`` overrides it), so outputs, which are functions of the states and
@@ -189,7 +189,7 @@ class HybridMaster(Master):
         self.discrete, self.cosim = disc, cosim
         self.tolerance, self.safety = float(tolerance), float(safety)
         self.solver_class = SOLVERS[method] or Radau   # CVODES: Radau redoes an interval with a state event
-        self._radau = self.solver_class in (Radau, Rodas)   # solvers whose step size survives a restart
+        self._keeps_step = self.solver_class in (Radau, Rodas)   # solvers whose step size survives a restart
         self._cvodes = None
         if method == "CVODES":
             if not self.compiled:
@@ -247,7 +247,7 @@ class HybridMaster(Master):
             self._solver = self.solver_class(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
                                              jac=self._jacobian, **opts)
             lapack_lu(self._solver)     # the block Jacobian is dense
-        if keep and self._radau:   # the size it wanted before the restart (BDF's differences are scaled to h)
+        if keep and self._keeps_step:   # the size it wanted before the restart (BDF's differences are scaled to h)
             self._solver.h_abs = self._last_h
         self._dense = None
         self._z, self._z_t = self.block.indicators(t, X), t
@@ -275,7 +275,7 @@ class HybridMaster(Master):
         if self.solver_steps > self.max_steps:
             raise ComponentError(self.block.names[0], f"hybrid master exceeded max_steps = {self.max_steps} at t = {s.t:.6g} s")
         self._dense = s.dense_output()
-        if self._radau and s.t == s.t_bound and s.t - t_old < wanted:
+        if self._keeps_step and s.t == s.t_bound and s.t - t_old < wanted:
             s.h_abs = max(s.h_abs, wanted)   # cut short by the bound, not by the error: keep the size
         self._last_h = s.h_abs
 
