@@ -33,10 +33,11 @@ def _run(*overrides):
 @pytest.mark.slow   # the gauss_seidel case takes ~5 min to fail under load (318 s on f7fd3ba, before issue 14 s7)
 @pytest.mark.parametrize("base", ["jacobi", "gauss_seidel"])
 def test_adaptive_master_runs_through_the_release_and_agrees_with_gauss_seidel(base):
-    ad = _run("master.type=adaptive", "master.step=2 ms", "master.tolerance=1e-3", f"master.base={base}")
+    # whole master specs: the scenario's own (hybrid, method: Rodas) has options these masters do not take
+    ad = _run("master={type: adaptive, step: 2 ms, tolerance: 1e-3, base: %s}" % base)
     assert ad.complete, ad.error
     assert ad.stats["rejected_steps"] < 0.1 * ad.stats["steps"]
-    ref = _run("master.type=gauss_seidel", "master.step=1 ms")
+    ref = _run("master={type: gauss_seidel, step: 1 ms}")
     assert ref.complete, ref.error
     t, tr = ad.arrays["time"], ref.arrays["time"]
     assert t[-1] == pytest.approx(2.0)
