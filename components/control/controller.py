@@ -77,7 +77,7 @@ from cosim.component import DiscreteComponent, ParameterError, SimulationTermina
 from cosim.variables import input, output, parameter
 
 from components.control.design_plant import (PlantDesign, actuator_equilibrium, actuator_states, actuator_stages,
-                                             estimator_model, gain_schedule, lqr_gain, lqr_gain_undelayed, predict_state)
+                                             estimator_model, gain_schedule, lqr_gain, lqr_gain_undelayed)
 from components.control.strain_rate_estimate import StrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
@@ -251,6 +251,7 @@ class TrackerController(DiscreteComponent):
         self.e_used = 0.0
         if self.e_model is not None:
             self.e_model.command(self.sup.q_main, self.sup.q_cell)
+        self._output_index = {name: i for i, name in enumerate(self.output_names())}
         self._write_outputs()
 
     def _load_tuning(self, path):
@@ -379,8 +380,7 @@ class TrackerController(DiscreteComponent):
             return raw, sat
         if p.law == "lqg":
             K, _ = self._lqg(e)
-            A, B = self.tracker.kx.A, self.tracker.kx.B
-            w_pred = predict_state(A, B, w, self._segments(self.tracker.t, t))
+            w_pred = self.tracker.kx.propagate(w, self._segments(self.tracker.t, t))
             u_eq = -w_pred[-1] / G
             w_eq = np.concatenate([[0.0], actuator_equilibrium(self.lags) * u_eq])
             raw = float(u_eq - K[0] @ (w_pred[:self.n_w] - w_eq))
@@ -446,8 +446,8 @@ class TrackerController(DiscreteComponent):
 
     def _write_outputs(self):
         p, s, tr = self.p, self.sup, self.tracker
-        cl = float(np.clip(p.bias_command + 0.5 * self.delta, p.command_min, p.command_max))
-        cr = float(np.clip(p.bias_command - 0.5 * self.delta, p.command_min, p.command_max))
+        cl = _clip(p.bias_command + 0.5 * self.delta, p.command_min, p.command_max)
+        cr = _clip(p.bias_command - 0.5 * self.delta, p.command_min, p.command_max)
         active = tr.kx is not None
         x_est, y_est = tr.position if active else (0.0, 0.0)
         xs_est = 0.0
@@ -457,8 +457,7 @@ class TrackerController(DiscreteComponent):
             xs_est = float((G * w[self.n_w - 1] if self.lags else G * self.delta) + w[-1])
         vals = dict(
             command_left=cl, command_right=cr,
-            command_differential=float(np.clip(p.dual_bias + self.delta, -p.command_max_dual,
-                                               p.command_max_dual)),
+            command_differential=_clip(p.dual_bias + self.delta, -p.command_max_dual, p.command_max_dual),
             q_main_command=s.q_main, q_cell_command=s.q_cell,
             phase=float(s.phase), lost=float(s.phase == Phase.LOST), loss_reason=float(s.loss_reason),
             loss_time=-1.0 if s.loss_time is None else s.loss_time,
@@ -470,12 +469,17 @@ class TrackerController(DiscreteComponent):
             level=float(s.level),
             D_level=s.D_level_mean if s.D_n else -1.0,     # -1: no D sample yet at this level
             highest_strain_rate_held=s.highest_strain_rate_held, strain_rate_est=self.e_used)
-        names = self.output_names()
+        index = self._output_index
         for k, v in vals.items():
-            self.y[names.index(k)] = v
+            self.y[index[k]] = v
 
     def _update_outputs(self):
         pass      # outputs are written at the sample instants (state only)
+
+
+def _clip(v: float, lo: float, hi: float) -> float:
+    """float(np.clip(v, lo, hi)) for scalars, without numpy's per-call overhead."""
+    return float(min(max(v, lo), hi))
 
 
 __all__ = ["TrackerController", "LossReason", "Phase", "interpolate_schedule"]

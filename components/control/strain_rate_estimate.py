@@ -15,6 +15,13 @@ rate.  In steady state e = alpha (q_main + q_cell) / (2 W^2 D) exactly; during a
 the estimate follows the chip's compliance modes (the main job's 100 mm tubing: 1.5 s and
 0.24 s), not a guessed lag.
 
+With the gaps held the chip is linear and time-invariant, C dp/dt = -G p + K q, so the model
+is stepped exactly by the chip's own modal stepper, p(t + dt) = Phi(dt) p + Gamma(dt) q (held
+flows; Phi, Gamma cached per dt rounded to 1 ps), and e = c_p . p + c_q . q is the chip's
+strain-rate output as a row, taken once from the chip's output map by linearity (its value
+at unit states and flows).  This is the chip's own step and output without their per-call
+overhead (1.9 ms of a 60 fps frame, issue 14).
+
 Assumptions and errors: the valves' differential motion (the control action) changes the
 total outlet resistance only to second order (it is antisymmetric about the bias) and is
 ignored; a pump's step quantisation and accuracy (+-0.35 %, thesis 4.5) and any mismatch of
@@ -22,6 +29,8 @@ the commissioned chip parameters are model error.  The estimate is checked again
 device's true strain rate in the tests (a held full-device run), never fed from it.
 """
 from __future__ import annotations
+
+import numpy as np
 
 from cosim.component import ParameterError
 from cosim.units import UnitError, parse_quantity
@@ -56,8 +65,31 @@ class StrainRateEstimator:
         self.chip = ChipNetwork(name="flow_model", **_chip_parameters(chip_parameters))
         self.gap = float(bias_gap)
         self.t = 0.0
-        self.q = (0.0, 0.0)
+        self.q = np.zeros(2)
         self.value = 0.0
+        self._stepper = self.chip.stepper(self.gap, self.gap)
+        self._p = self.chip.x[:self.chip.nc].copy()
+        self._row_p, self._row_q = self._strain_rate_row()
+
+    def _strain_rate_row(self) -> tuple[np.ndarray, np.ndarray]:
+        """(c_p, c_q) of the chip's strain-rate output e = c_p . p + c_q . (q_main, q_cell) at
+        the held gaps (the output map is linear in the state and the flows)."""
+        chip, nc = self.chip, self.chip.nc
+        chip.set_inputs(dict(q_main=0.0, q_cell=0.0, gap_left=self.gap, gap_right=self.gap))
+        u = chip.u.copy()
+        names, k = chip.input_names(), chip.output_names().index("strain_rate")
+        x = np.zeros_like(chip.x)
+
+        def e(i_state=None, i_input=None):
+            xi, ui = x.copy(), u.copy()
+            if i_state is not None:
+                xi[i_state] = 1.0
+            if i_input is not None:
+                ui[names.index(i_input)] = 1.0
+            return float(chip.outputs(0.0, xi, ui)[k])
+        e0 = e()
+        return (np.array([e(i_state=i) - e0 for i in range(nc)]),
+                np.array([e(i_input=n) - e0 for n in ("q_main", "q_cell")]))
 
     @property
     def per_flow(self) -> float:
@@ -68,13 +100,12 @@ class StrainRateEstimator:
     def advance(self, t: float) -> float:
         """Integrate the model to ``t`` under the flows commanded since the last call."""
         if t > self.t:
-            self.chip.set_inputs(dict(q_main=self.q[0], q_cell=self.q[1], gap_left=self.gap,
-                                      gap_right=self.gap))
-            self.chip.do_step(self.t, t - self.t)
+            m = self._stepper.matrices(round(t - self.t, 12))
+            self._p = m["Phi"] @ self._p + m["G1"][:, :2] @ self.q
             self.t = t
-            self.value = float(self.chip.get_output("strain_rate"))
+            self.value = float(self._row_p @ self._p + self._row_q @ self.q)
         return self.value
 
     def command(self, q_main: float, q_cell: float) -> None:
         """The flows the pumps are told to deliver from now on."""
-        self.q = (float(q_main), float(q_cell))
+        self.q = np.array([q_main, q_cell], float)

@@ -14,6 +14,15 @@ valve command (held between its change instants).  Both are discretised exactly 
 actual interval between exposures: Phi = expm(A dt), input by the augmented exponential,
 process noise by Van Loan.  The measurement is the centroid (x, y) with noise sigma.
 
+Strain rate quantised.  The models are built at e quantised on a logarithmic grid of step
+``E_QUANTUM`` = 1e-3 (e_q = exp(1e-3 round(ln e / 1e-3)), |e_q / e - 1| <= 5e-4) and kept with
+their discretisations per grid point: the controller's e estimate changes every frame, and
+rebuilding the model and its eigenbasis every frame was ~2 ms of a 60 fps frame (issue 14).
+The model error this adds, 5e-4 of e, is 20x below the e estimate's own error (~1 %: the
+pumps' +-0.35 % and the chip model's parameters, components.control.strain_rate_estimate);
+over one frame it moves the predicted position by at most 5e-4 e T |x - xs| (6e-5 um at
+e T = 0.6 and 0.2 um from the saddle).
+
 Association and track management
 --------------------------------
 * gate: a measurement is associated with the track if its squared Mahalanobis distance
@@ -40,6 +49,7 @@ The tracker does not fail: it reports (``lost``, ``reason``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Callable, Sequence
@@ -56,6 +66,18 @@ class LossReason(IntEnum):
     MISSED_FRAMES = 3
     COVARIANCE = 4
     FIELD_OF_VIEW = 5
+
+
+class DiscreteModel:
+    """A continuous LTI model (A, B, Qc) with its eigenbasis and its discretisations per
+    interval, filled in by :class:`LinearKalman` on first use."""
+
+    def __init__(self, A, B, Qc):
+        self.A = np.asarray(A, float)
+        self.B = np.asarray(B, float).reshape(self.A.shape[0], -1)
+        self.Qc = np.asarray(Qc, float)
+        self.modal = None            # (eigenbasis tuple) or False: see LinearKalman._modal_basis
+        self.discretised: dict = {}  # round(dt, 12) -> (Phi, Qd, Gam)
 
 
 class LinearKalman:
@@ -88,22 +110,24 @@ class LinearKalman:
         self.P = np.asarray(P0, float).copy()
 
     def set_model(self, A, B, Qc):
-        self.A = np.asarray(A, float)
-        self.B = np.asarray(B, float).reshape(self.A.shape[0], -1)
-        self.Qc = np.asarray(Qc, float)
-        self._cache = {}
-        self._modal = None
+        self.use_model(DiscreteModel(A, B, Qc))
+
+    def use_model(self, model: "DiscreteModel"):
+        """Switch to ``model``, keeping the discretisations it already holds."""
+        self.model = model
+        self.A, self.B, self.Qc = model.A, model.B, model.Qc
 
     def _modal_basis(self):
         """(l, W, W^-1 B, W^-1 Qc W^-H, W^H) of A, or False when W is ill-conditioned."""
-        if self._modal is None:
+        m = self.model
+        if m.modal is None:
             lam, W = np.linalg.eig(self.A)
             if not np.all(np.isfinite(W)) or np.linalg.cond(W) > self.MODAL_COND_MAX:
-                self._modal = False
+                m.modal = False
             else:
                 Wi = np.linalg.inv(W)
-                self._modal = (lam, W, Wi @ self.B, Wi @ self.Qc @ Wi.conj().T, W.conj().T, Wi)
-        return self._modal
+                m.modal = (lam, W, Wi @ self.B, Wi @ self.Qc @ Wi.conj().T, W.conj().T, Wi)
+        return m.modal
 
     @staticmethod
     def _phi1(z, dt):
@@ -121,7 +145,8 @@ class LinearKalman:
 
     def _disc(self, dt):
         key = round(dt, 12)
-        hit = self._cache.get(key)
+        cache = self.model.discretised
+        hit = cache.get(key)
         if hit is None:
             basis = self._modal_basis()
             if basis:
@@ -130,10 +155,20 @@ class LinearKalman:
                 Phi, Qd = van_loan(self.A, self.Qc, dt)
                 _, Gam = zoh(self.A, self.B, dt)
                 hit = (Phi, Qd, Gam)
-            if len(self._cache) > 64:
-                self._cache.clear()
-            self._cache[key] = hit
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = hit
         return hit
+
+    def propagate(self, x, segments) -> np.ndarray:
+        """x after the held-input segments [(duration, u), ...] of dx/dt = A x + B u (exact,
+        with the cached discretisations)."""
+        x = np.asarray(x, float)
+        for dur, u in segments:
+            if dur > 0.0:
+                Phi, _, Gam = self._disc(dur)
+                x = Phi @ x + Gam[:, 0] * u
+        return x
 
     def predict(self, dt: float, segments: Sequence[tuple[float, float]] | None = None):
         if dt <= 0.0:
@@ -201,6 +236,9 @@ class SaddleTracker:
     filter (default: the plain saddle (x, xs)); the y axis is always (y, ys).
     """
 
+    E_QUANTUM = 1e-3        # step of ln e of the models' grid (module docstring)
+    MAX_MODELS = 1024       # grid points kept before the store restarts (e from 1 to 28000 1/s)
+
     def __init__(self, config: TrackerConfig | None = None,
                  x_model: Callable | None = None, x_init: Callable | None = None):
         self.cfg = config or TrackerConfig()
@@ -208,7 +246,24 @@ class SaddleTracker:
         self._x_model = x_model or (lambda e: plain_x_model(e, c.q_position, c.q_xs))
         self._x_init = x_init or (lambda xm: (np.array([xm, 0.0]),
                                               np.diag([c.sigma_meas ** 2, c.xs_sigma0 ** 2])))
+        self._models: dict = {}
         self.reset()
+
+    def quantised(self, e: float) -> float:
+        """e on the models' grid (e <= 0 is kept as it is)."""
+        return math.exp(self.E_QUANTUM * round(math.log(e) / self.E_QUANTUM)) if e > 0.0 else e
+
+    def _models_at(self, e: float) -> tuple[DiscreteModel, DiscreteModel]:
+        """The (x, y) axis models at the grid point of e, built on the first visit."""
+        e_q = self.quantised(e)
+        hit = self._models.get(e_q)
+        if hit is None:
+            c = self.cfg
+            hit = (DiscreteModel(*self._x_model(e_q)), DiscreteModel(*plain_y_model(e_q, c.q_position, c.q_xs)))
+            if len(self._models) >= self.MAX_MODELS:
+                self._models.clear()
+            self._models[e_q] = hit
+        return hit
 
     def reset(self):
         self.kx: LinearKalman | None = None
@@ -243,16 +298,17 @@ class SaddleTracker:
     def _start_y(self, y_meas, e):
         """The y axis from one measurement: y = y_meas, ys = 0 with prior sigma xs_sigma0."""
         c = self.cfg
-        self.ky = LinearKalman(*plain_y_model(e, c.q_position, c.q_xs), [[1.0, 0.0]],
-                               [[c.sigma_meas ** 2]], [y_meas, 0.0],
+        my = self._models_at(e)[1]
+        self.ky = LinearKalman(my.A, my.B, my.Qc, [[1.0, 0.0]], [[c.sigma_meas ** 2]], [y_meas, 0.0],
                                np.diag([c.sigma_meas ** 2, c.xs_sigma0 ** 2]))
+        self.ky.use_model(my)
 
     def _set_rate(self, e):
-        if self.e is None or abs(e - self.e) > 1e-9 * max(1.0, abs(e)):
-            self.e = e
-            c = self.cfg
-            self.kx.set_model(*self._x_model(e))
-            self.ky.set_model(*plain_y_model(e, c.q_position, c.q_xs))
+        if self.e is None or self.quantised(e) != self.quantised(self.e):
+            mx, my = self._models_at(e)
+            self.kx.use_model(mx)
+            self.ky.use_model(my)
+        self.e = e
 
     def predict_to(self, t: float, strain_rate: float, segments=None):
         """Coast the estimate to time ``t`` (no measurement)."""
@@ -274,8 +330,10 @@ class SaddleTracker:
             if not found or abs(y_meas) > c.acquire_half_y:
                 return False
             x0, P0 = self._x_init(x_meas)
-            self.kx = LinearKalman(*self._x_model(strain_rate), [[1.0] + [0.0] * (len(x0) - 1)],
+            mx = self._models_at(strain_rate)[0]
+            self.kx = LinearKalman(mx.A, mx.B, mx.Qc, [[1.0] + [0.0] * (len(x0) - 1)],
                                    [[c.sigma_meas ** 2]], x0, P0)
+            self.kx.use_model(mx)
             self._start_y(y_meas, strain_rate)
             self.e, self.t, self.hits, self.misses = strain_rate, t_meas, 1, 0
             return True
