@@ -248,10 +248,10 @@ class Camera(DiscreteComponent):
         last, hint, window = self.last_measurement, None, 32
         if last is not None and last.found:
             # analyse a window around the last measured centre (image_analysis falls back to the
-            # full frame when the cell is not found there): 2 semi-axes + the motion in a frame
+            # full frame when the cell is not found there)
             hint = (last.x, last.y)
-            shift = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
-            window = int(math.ceil(2.0 * last.a + shift + 8.0))
+            step = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
+            window = window_half_width(last.a, step, r.objective.psf_sigma / r.p, self.p.sigma_denoise)
         E = r.expected(cell)
         frame, complete = self._frame(E, analysis_window(E.shape, hint, window))
         m = analyse(frame, self.background, polarity=r.polarity, edge_level=self.p.edge_level,
@@ -342,6 +342,21 @@ class Camera(DiscreteComponent):
     def frames(self) -> list:
         """Kept frames as (t_mid, frame, Measurement): every k-th, then the last N."""
         return list(self.kept) + (list(self.last_frames) if self.last_frames is not None else [])
+
+
+def window_half_width(a_px: float, step_px: float, psf_sigma_px: float, sigma_denoise_px: float) -> int:
+    """Half-width (px) of the render mode's analysis window around the last measured centre:
+
+        h = ceil(2 a + 4 sigma_psf + 3 sigma_d + step + 1)
+
+    a the last measured semi-major axis (its contour already includes a defocus blur's
+    widening), 4 sigma_psf the PSF's reach beyond the outline, 3 sigma_d the reach of the
+    denoising filter (image_analysis step 3, truncated at 3 sigma: the denoised image at the
+    contour is then the full frame's), step the cell's motion in one frame, 1 px the rounding
+    of the centre; the second a keeps the blurred cell to ~11 % of the window, so that the
+    window's median (the background level) is the background's.  Main job (40x, 5 um cell,
+    sigma_psf 0.29 px, sigma_d 2 px): h = 25, a 51 x 51 window of the 256 x 240 frame."""
+    return int(math.ceil(2.0 * a_px + 4.0 * psf_sigma_px + 3.0 * sigma_denoise_px + step_px + 1.0))
 
 
 def _wrap(angle: float) -> float:

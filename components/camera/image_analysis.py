@@ -111,11 +111,14 @@ def fit_conic_halir_flusser(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     y = np.asarray(y, dtype=float).ravel()
     if x.size != y.size or x.size < 5:
         raise EllipseFitError("need at least 5 points of equal count")
-    mx, my = x.mean(), y.mean()
-    s = math.sqrt(0.5 * np.mean((x - mx) ** 2 + (y - my) ** 2))
+    n = x.size
+    mx, my = float(x.sum()) / n, float(y.sum()) / n
+    xn, yn = x - mx, y - my
+    s = math.sqrt(0.5 * float(xn @ xn + yn @ yn) / n)
     if not s > 0:
         raise EllipseFitError("degenerate point set")
-    xn, yn = (x - mx) / s, (y - my) / s
+    xn /= s
+    yn /= s
     Dm = np.empty((6, x.size))              # rows [x^2, xy, y^2 | x, y, 1]: one product gives S1, S2, S3
     np.multiply(xn, xn, out=Dm[0])
     np.multiply(xn, yn, out=Dm[1])
@@ -128,7 +131,7 @@ def fit_conic_halir_flusser(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     except np.linalg.LinAlgError as exc:
         raise EllipseFitError("singular linear scatter matrix (collinear points)") from exc
     M = S1 + S2 @ T
-    M = np.vstack([M[2] / 2.0, -M[1], M[0] / 2.0])
+    M = M[[2, 1, 0]] * _C1_INV_DIAG          # C1^-1 M: rows [M2 / 2, -M1, M0 / 2]
     w, V = np.linalg.eig(M)
     V = np.real(V)
     cond = 4.0 * V[0] * V[2] - V[1] ** 2
@@ -147,24 +150,30 @@ def fit_conic_halir_flusser(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         -B * mx - 2 * C * my + En * s,
         A * mx ** 2 + B * mx * my + C * my ** 2 - Dn * s * mx - En * s * my + Fn * s ** 2,
     ])
-    P /= np.linalg.norm(P)
+    P /= math.sqrt(float(P @ P))
     return P if P[0] >= 0 else -P
+
+
+_C1_INV_DIAG = np.array([[0.5], [-1.0], [0.5]])
 
 
 def conic_to_ellipse(P: np.ndarray) -> tuple[float, float, float, float, float]:
     """Conic -> (xc, yc, a, b, angle): semi-axes a >= b, angle of a in (-pi/2, pi/2]."""
-    A, B, C, D, E, F = P
-    Q = np.array([[A, B / 2], [B / 2, C]])
+    A, B, C, D, E, F = (float(v) for v in P)
     det = A * C - B * B / 4
     if not det > 0:
         raise EllipseFitError("conic is not an ellipse")
-    xc, yc = np.linalg.solve(2 * Q, [-D, -E])
+    # centre: 2 Q (xc, yc) = -(D, E), Q = [[A, B/2], [B/2, C]] (Cramer's rule)
+    xc = (-D * C + E * B / 2) / (2 * det)
+    yc = (-E * A + D * B / 2) / (2 * det)
     F0 = F + 0.5 * (D * xc + E * yc)
-    lam, vec = np.linalg.eigh(Q)          # ascending: lam[0] <-> major axis
+    # eigenvalues of Q, ascending: lam0 <-> the major axis, at angle (1/2) atan2(B, A - C) + pi/2
+    mean, half = 0.5 * (A + C), math.hypot(0.5 * (A - C), 0.5 * B)
+    lam = (mean - half, mean + half)
     if not (-F0 / lam[0] > 0 and -F0 / lam[1] > 0):
         raise EllipseFitError("imaginary ellipse")
     a, b = math.sqrt(-F0 / lam[0]), math.sqrt(-F0 / lam[1])
-    ang = math.atan2(vec[1, 0], vec[0, 0])
+    ang = 0.5 * math.atan2(B, A - C) + math.pi / 2
     ang = (ang + math.pi / 2) % math.pi - math.pi / 2
     if ang <= -math.pi / 2 + 1e-15:
         ang += math.pi
@@ -331,7 +340,7 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
         np.negative(g, out=g)
     if g.ndim != 2 or min(g.shape) < 8:
         return _not_found("bad_frame")
-    med = float(np.median(g[::2, ::2]))
+    med = _percentile(g[::2, ::2].ravel(), 50.0)      # the median
     # pixel noise from neighbour differences (robust to smooth structure, sees quantisation)
     dg = np.diff(g[::2], axis=1)
     sigma_n = math.sqrt(0.5 * float(np.vdot(dg, dg)) / dg.size)

@@ -47,8 +47,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
+import scipy.fft
 from scipy.special import j1
 
 GAUSS_AIRY_SIGMA = 0.21  # sigma = 0.21 lambda / NA, best Gaussian fit of the Airy PSF
@@ -129,9 +131,8 @@ def effective_image_diameter(d_particle: float, wavelength: float, na: float,
     return math.hypot(magnification * d_particle, ds)
 
 
-def transfer_function(fx: np.ndarray, fy: np.ndarray, sigma: float, rho: float = 0.0,
-                      motion: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
-    """OTF of Gaussian(sigma) * pillbox(rho) * line(motion vector (Lx, Ly)); f in 1/m."""
+def _psf_otf(fx, fy, sigma, rho):
+    """OTF of Gaussian(sigma) * pillbox(rho)."""
     f2 = fx ** 2 + fy ** 2
     H = np.exp(-2.0 * math.pi ** 2 * sigma ** 2 * f2)
     if rho > 0:
@@ -139,10 +140,19 @@ def transfer_function(fx: np.ndarray, fy: np.ndarray, sigma: float, rho: float =
         with np.errstate(invalid="ignore", divide="ignore"):
             P = np.where(q > 1e-8, 2.0 * j1(q) / np.where(q > 1e-8, q, 1.0), 1.0 - q ** 2 / 8)
         H = H * P
-    Lx, Ly = motion
-    if Lx or Ly:
-        H = H * np.sinc(Lx * fx + Ly * fy)
     return H
+
+
+@lru_cache(maxsize=64)
+def _grid_otf(ny: int, nx: int, h: float, sigma: float, rho: float):
+    """(fx, fy, PSF OTF) of an ny x nx grid of spacing h, read-only: a camera renders the same
+    patch size at the same focus frame after frame (only the motion kernel changes)."""
+    fx = np.fft.rfftfreq(nx, d=h)[None, :]
+    fy = np.fft.fftfreq(ny, d=h)[:, None]
+    H = _psf_otf(fx, fy, sigma, rho)
+    for arr in (fx, fy, H):
+        arr.flags.writeable = False
+    return fx, fy, H
 
 
 def blur(image: np.ndarray, h: float, sigma: float, rho: float = 0.0,
@@ -154,11 +164,12 @@ def blur(image: np.ndarray, h: float, sigma: float, rho: float = 0.0,
     object frame.
     """
     ny, nx = image.shape
-    fx = np.fft.rfftfreq(nx, d=h)[None, :]
-    fy = np.fft.fftfreq(ny, d=h)[:, None]
+    fx, fy, H = _grid_otf(ny, nx, float(h), float(sigma), float(rho))
     # rows increase downwards = -y, so the kernel's y component flips sign
-    H = transfer_function(fx, fy, sigma, rho, (motion[0], -motion[1]))
-    return np.fft.irfft2(np.fft.rfft2(image) * H, s=image.shape)
+    Lx, Ly = motion[0], -motion[1]
+    if Lx or Ly:
+        H = H * np.sinc(Lx * fx + Ly * fy)
+    return scipy.fft.irfft2(scipy.fft.rfft2(image) * H, s=image.shape)
 
 
 def bin_pixels(image: np.ndarray, s: int) -> np.ndarray:

@@ -237,7 +237,7 @@ class SaddleTracker:
     """
 
     E_QUANTUM = 1e-3        # step of ln e of the models' grid (module docstring)
-    MAX_MODELS = 1024       # grid points kept before the store restarts (e from 1 to 28000 1/s)
+    MAX_MODELS = 4096       # grid points kept before the store restarts (a factor 60 in e, point by point)
 
     def __init__(self, config: TrackerConfig | None = None,
                  x_model: Callable | None = None, x_init: Callable | None = None):
