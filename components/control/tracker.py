@@ -17,11 +17,12 @@ process noise by Van Loan.  The measurement is the centroid (x, y) with noise si
 Strain rate quantised.  The models are built at e quantised on a logarithmic grid of step
 ``E_QUANTUM`` = 1e-3 (e_q = exp(1e-3 round(ln e / 1e-3)), |e_q / e - 1| <= 5e-4) and kept with
 their discretisations per grid point: the controller's e estimate changes every frame, and
-rebuilding the model and its eigenbasis every frame was ~2 ms of a 60 fps frame (issue 14).
+rebuilding the model, its eigenbasis and its discretisation every frame was most of the
+controller's 3 ms CPU per 60 fps frame (issue 14, scenarios/results/bench/i14_s8b).
 The model error this adds, 5e-4 of e, is 20x below the e estimate's own error (~1 %: the
 pumps' +-0.35 % and the chip model's parameters, components.control.strain_rate_estimate);
-over one frame it moves the predicted position by at most 5e-4 e T |x - xs| (6e-5 um at
-e T = 0.6 and 0.2 um from the saddle).
+over one frame it moves the predicted position by at most 5e-4 e T exp(e T) |x - xs| (1.1e-4 um
+at e T = 0.6 and 0.2 um from the stagnation point).
 
 Association and track management
 --------------------------------
