@@ -75,3 +75,23 @@ def test_high_fps_runs_keep_the_co_integrated_transport():
     plan.ctl, plan.cam, plan.per_flow = "controller", "camera", 1.0
     for fps in (60.0, 500.0, 1000.0):
         assert not [o for o in plan.overrides(fps, "lqg", 0.6 * fps, 1.0) if o.startswith("master.")]
+
+
+@pytest.mark.slow
+def test_the_envelope_bounds_include_the_lti_ceiling_for_the_gain_cases(tmp_path):
+    """theory_bounds on the scenario's design model (0.1 ms valve, one frame of latency):
+    the ceiling for the gain ratio 1.3/0.7 is the delayed saddle's e T = atanh(sqrt(0.7/1.3))
+    (the valve's sampling zero lies inside the circle), above the tuned LQG's limit; the
+    plot draws it (slow: the scenario is commissioned, 45 s at load 6)."""
+    import math
+
+    from components.control.envelope import _tuned_limits, plot, theory_bounds
+
+    scenario = ROOT / "scenarios" / "hold_and_ramp.yaml"
+    b = theory_bounds(scenario, [60.0], 0.15, tuned=_tuned_limits(scenario, "scenarios/tuned/hold_and_ramp.yaml"))
+    row = b["60"]
+    assert row["lti_gain_robust"] / 60.0 == pytest.approx(math.atanh(math.sqrt(0.7 / 1.3)), rel=1e-3)
+    assert row["lqg_linear_robust"] < row["lti_gain_robust"]
+    result = {"scenario": str(scenario), "camera": "render", "hold_s": 5.0, "steps": 3, "fps": {}, "bounds": b}
+    plot(result, tmp_path / "e.png")
+    assert (tmp_path / "e.png").stat().st_size > 10_000

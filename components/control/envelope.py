@@ -44,8 +44,10 @@ master: held, in 0.44x the wall of 0.25 ms; scenarios/results/envelope/s7b_highf
 Outputs in ``--out`` (default results/envelope/<scenario>): ``envelope.json``
 {"fps": {"60": {"law": best, "e_max_per_s": .., "rms_um": .., "laws": {law: {...,
 "points": [...]}}}}, "bounds": {...}} and ``envelope.png`` (e_max against fps with the
-theoretical bounds: P control with a hold ln 2 / T, and the robust linearised LQG limit of
-:func:`components.control.tuning.max_strain_rate_lqg` for the scenario's design model).
+theoretical bounds: P control with a hold ln 2 / T, a delayed PD ln 3 / T, the robust
+linearised LQG limit of :func:`components.control.tuning.max_strain_rate_lqg` for the
+scenario's design model, and the ceiling no LTI controller can pass for the gain cases'
+ratio max/min, :func:`components.control.gain_margin_bound.max_strain_rate_bound`).
 """
 from __future__ import annotations
 
@@ -242,10 +244,14 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
     return result
 
 
-def theory_bounds(scenario: Path, fps_list, delta_max: float, schedule=(), tuned=None) -> dict:
-    """P-with-hold bound and the robust linearised LQG limit per frame rate (G of ``schedule``;
-    at the tuning file's frame period its recorded limit, ``tuned`` of :func:`_tuned_limits`)."""
+def theory_bounds(scenario: Path, fps_list, delta_max: float, schedule=(), tuned=None,
+                  gain_ratio: float = 1.3 / 0.7) -> dict:
+    """Per frame rate: the P-with-hold bound ln 2 / T, the robust linearised LQG limit (G of
+    ``schedule``; at the tuning file's frame period its recorded limit, ``tuned`` of
+    :func:`_tuned_limits`) and the ceiling for ANY LTI controller holding the plant-gain
+    ratio ``gain_ratio`` (:mod:`components.control.gain_margin_bound`, on the design model)."""
     from components.control.design_plant import gain_schedule
+    from components.control.gain_margin_bound import max_strain_rate_bound
     from components.control.tuning import design_from_scenario, max_strain_rate_lqg
 
     design, _, _ = design_from_scenario(scenario)
@@ -253,12 +259,15 @@ def theory_bounds(scenario: Path, fps_list, delta_max: float, schedule=(), tuned
     out = {}
     for fps in fps_list:
         T = 1.0 / fps
+        d = design.with_(frame_period=T, latency=T)
         tuned = tuned or {}
         if "lqg" in tuned and math.isclose(tuned["frame_period"], T, rel_tol=1e-3):
             lqg = tuned["lqg"] / T
         else:
-            lqg = max_strain_rate_lqg(design.with_(frame_period=T, latency=T), delta_max, gain_at=gain_at)
+            lqg = max_strain_rate_lqg(d, delta_max, gain_at=gain_at)
         out[f"{fps:g}"] = dict(p_with_hold=math.log(2.0) / T, lqg_linear_robust=lqg)
+        if gain_ratio > 1.0:                 # one gain case: no interval to hold
+            out[f"{fps:g}"].update(lti_gain_robust=max_strain_rate_bound(d, gain_ratio), gain_ratio=gain_ratio)
     return out
 
 
@@ -282,11 +291,17 @@ def plot(result: dict, path: Path) -> None:
                 mew=1.5, color=line.get_color(), zorder=3, label=f"{law}: highest tested e held at the nominal gain")
     f_line = np.geomspace(10.0, 2000.0, 50)
     ax.plot(f_line, np.log(2.0) * f_line, "k--", lw=1, label="P with hold: e T = ln 2")
+    ax.plot(f_line, np.log(3.0) * f_line, "k:", lw=1, label="delayed PD: e T = ln 3")
     bounds = result.get("bounds") or {}
     if bounds:
         bx = sorted(float(k) for k in bounds)
         ax.plot(bx, [bounds[f"{f:g}"]["lqg_linear_robust"] for f in bx], "kx", ms=9,
                 label="LQG, linearised, stable for every gain factor")
+        lti = [f for f in bx if "lti_gain_robust" in bounds[f"{f:g}"]]
+        if lti:
+            ratio = bounds[f"{lti[0]:g}"]["gain_ratio"]
+            ax.plot(lti, [bounds[f"{f:g}"]["lti_gain_robust"] for f in lti], "v-", color="0.4", lw=1.5,
+                    label=f"any LTI controller, gain ratio {ratio:.3g} (Schwarz-Pick)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("frame rate [fps]")
@@ -346,7 +361,8 @@ def cmd_envelope(args) -> int:
 
     result = envelope(scenario, args, save=save)
     if not args.no_bounds:
-        result["bounds"] = theory_bounds(scenario, args.fps, plan.delta_max, plan.schedule, plan.tuned)
+        result["bounds"] = theory_bounds(scenario, args.fps, plan.delta_max, plan.schedule, plan.tuned,
+                                         max(args.gain_factors) / min(args.gain_factors))
     save(result)
     for k, r in result["fps"].items():
         print(f"  {k:>5} fps: {r['law']} e_max {r['e_max_per_s']:.1f} 1/s, RMS at half {r['rms_half_um']}")
