@@ -95,3 +95,17 @@ def test_the_envelope_bounds_include_the_lti_ceiling_for_the_gain_cases(tmp_path
     result = {"scenario": str(scenario), "camera": "render", "hold_s": 5.0, "steps": 3, "fps": {}, "bounds": b}
     plot(result, tmp_path / "e.png")
     assert (tmp_path / "e.png").stat().st_size > 10_000
+
+
+def test_the_nominal_gain_envelope_reads_the_case_of_gain_factor_one():
+    """A point whose 0.7 case ran first (and alone) says nothing about the nominal gain."""
+    from components.control.envelope import nominal_max
+
+    case = lambda f, ok: dict(gain_factor=f, status="completed_ramp" if ok else "lost", levels_completed=3 if ok else 1,
+                              run_status="ok")
+    points = [dict(e_per_s=100.0, cases=[case(0.7, True), case(1.0, True), case(1.3, True)]),
+              dict(e_per_s=150.0, cases=[case(0.7, True)]),
+              dict(e_per_s=200.0, cases=[case(1.0, False)])]
+    assert nominal_max(points, 3) == 100.0
+    points[1]["cases"].append(case(1.0, True))
+    assert nominal_max(points, 3) == 150.0

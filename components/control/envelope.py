@@ -156,11 +156,17 @@ def _tuned_limits(scenario: Path, tuning: str) -> dict:
             if T > 0 and f"{law}_max_strain_rate" in lim} | ({"frame_period": T} if T > 0 else {})
 
 
+def case_held(case: dict, steps: int) -> bool:
+    """One gain case of a tested point completed its ramp (every step and the test level)."""
+    return case.get("run_status", "ok") == "ok" and case["status"] == "completed_ramp" and \
+        (case["levels_completed"] or 0) >= steps
+
+
 def nominal_max(points: list, steps: int) -> float:
-    """Highest tested e held by the nominal-gain case alone (what the gain error costs)."""
-    ok = [p["e_per_s"] for p in points
-          if p["cases"][0]["status"] == "completed_ramp" and (p["cases"][0]["levels_completed"] or 0) >= steps]
-    return max(ok, default=0.0)
+    """Highest tested e held by the nominal-gain case alone (what the gain error costs): the
+    case of gain factor 1.0, wherever it sits among a point's cases."""
+    return max((p["e_per_s"] for p in points for c in p["cases"] if c["gain_factor"] == 1.0 and case_held(c, steps)),
+               default=0.0)
 
 
 def _held(rec: dict, n_levels: int) -> bool:

@@ -2,7 +2,8 @@
 
 Each round is a bracketed trisection (``--bracket LO,HI``) writing its own envelope.json;
 this joins their tested points and takes e_max = the highest point held in every gain case
-of the first round's ``gain_factors`` with no lost point below it, the bracket up to the
+of the first round's ``gain_factors`` with no lost point below it (lost: any case that ran
+was lost, so a point where the 0.7 case alone ran and lost counts), the bracket up to the
 lowest lost point above it, and the RMS at half the envelope from the round whose own e_max
 it is (else the first that ran one); the theoretical bounds of every round.  A point run
 with fewer gain cases (``--gain-factors 1.0``: the nominal gain only) counts only for the
@@ -14,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from components.control.envelope import nominal_max, plot
+from components.control.envelope import case_held, nominal_max, plot
 
 out, rounds = Path(sys.argv[1]), [json.loads(Path(p).read_text()) for p in sys.argv[2:]]
 merged = dict(rounds[0], fps={}, rounds=sys.argv[2:],
@@ -25,7 +26,8 @@ for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
         entries = [r["fps"][fps]["laws"][law] for r in rounds if law in r["fps"].get(fps, {}).get("laws", {})]
         points = sorted((p for e in entries for p in e["points"]), key=lambda p: p["e_per_s"])
         full = [p for p in points if set(merged["gain_factors"]) <= {c["gain_factor"] for c in p["cases"]}]
-        lost = [p["e_per_s"] for p in full if not p["held"]]
+        # lost: a case that ran was lost (a point whose other cases did not run yet counts too)
+        lost = [p["e_per_s"] for p in points if any(not case_held(c, merged["steps"]) for c in p["cases"])]
         held = [p for p in full if p["held"] and (not lost or p["e_per_s"] < min(lost))]
         best = held[-1] if held else None
         above = [e for e in lost if best is None or e > best["e_per_s"]]
