@@ -301,7 +301,7 @@ def plot(result: dict, path: Path) -> None:
     bounds = result.get("bounds") or {}
     if bounds:
         bx = sorted(float(k) for k in bounds)
-        ax.plot(bx, [bounds[f"{f:g}"]["lqg_linear_robust"] for f in bx], "kx", ms=9,
+        ax.plot(bx, [bounds[f"{f:g}"]["lqg_linear_robust"] or np.nan for f in bx], "kx", ms=9,
                 label="LQG, linearised, stable for every gain factor")
         lti = [f for f in bx if "lti_gain_robust" in bounds[f"{f:g}"]]
         if lti:

@@ -7,7 +7,7 @@ s8_FPSfps_runs.json in `cosim envelope`'s format (a point per test e with the ga
 there, held only if every case of 1.0 / 0.7 / 1.3 ran and held) for merge_rounds.py.  The
 0.7 case runs first at each e (it sets these rows); the others only where it held.  Runs
 with ``--true-e`` (the controller fed the chip's true e) isolate the online estimate and are
-not points."""
+not points; ``half_*`` runs (nominal gain at half the row) give the row's RMS at half the envelope."""
 import json
 import sys
 from pathlib import Path
@@ -30,9 +30,10 @@ RUNS = {   # name: (fps, e, gain factor, extra arguments)
     "f13_1000_386": (1000, 386, 1.3, "--capture-eT 0.1"),
     "f07_500_181_true_e": (500, 181, 0.7, "--capture-eT 0.1 --true-e"),     # isolating: not a point
     "f07_1000_386_true_e": (1000, 386, 0.7, "--capture-eT 0.1 --true-e"),
+    "half_500_82": (500, 82, 1.0, "--capture-eT 0.1"),             # half the row: its RMS, not a point
 }
 logs = Path(sys.argv[1])
-runs, rounds = {}, {}
+runs, rounds, halves = {}, {}, {}
 for name, (fps, e, f, extra) in RUNS.items():
     log = logs / f"{name}.log"
     lines = [ln for ln in log.read_text().splitlines() if ln.startswith("{")] if log.is_file() else []
@@ -42,6 +43,9 @@ for name, (fps, e, f, extra) in RUNS.items():
     runs[name] = {"command": f"{OR} {fps} {e} {f} RUN_DIR {extra}", **rec}
     out = rec.get("outputs", {})
     if "--true-e" in extra:
+        continue
+    if name.startswith("half_"):
+        halves[fps] = out.get("position_error_rms_um") if out.get("status") == "completed_ramp" else None
         continue
     point = rounds.setdefault(fps, {}).setdefault(e, [])
     point.append(dict(gain_factor=f, **{k: out.get(k) for k in OUTPUTS}, run_status=rec.get("status"),
@@ -55,7 +59,7 @@ for fps, pts in rounds.items():
         held = len(cases) == 3 and all(ok(c) for c in cases)
         points.append(dict(e_per_s=float(e), held=held, cases=cases))
     entry = dict(e_max_per_s=None, bracket_per_s=[None, None], e_max_nominal_gain_per_s=None, measured_e_per_s=None,
-                 rms_um=None, rms_half_um=None, points=points)
+                 rms_um=None, rms_half_um=halves.get(fps), points=points)
     rnd = dict(scenario="scenarios/hold_and_ramp.yaml", hold_s=5.0, steps=3, gain_factors=[1.0, 0.7, 1.3],
                camera="render", fps={f"{fps:g}": dict(laws={"lqg": entry}, law="lqg")})
     Path(f"scenarios/results/envelope/s8_{fps}fps_runs.json").write_text(json.dumps(rnd, indent=1) + "\n")
