@@ -123,11 +123,6 @@ def design_gain_ratio_sup(design: PlantDesign) -> float:
     return gain_ratio_sup(A, B, design.frame_period, design.latency)
 
 
-def delayed_saddle_gain_ratio(eT: float, steps: int = 2) -> float:
-    """Closed form for the bare saddle with ``steps`` of relative degree: coth(n e T / 2)^2."""
-    return 1.0 / math.tanh(steps * eT / 2.0) ** 2
-
-
 def max_strain_rate_bound(design: PlantDesign, gain_ratio: float = GAIN_RATIO_30, rtol: float = 1e-4) -> float:
     """Largest e for which K_sup(e) >= gain_ratio (K_sup falls with e), by bisection."""
     ok = lambda e: design_gain_ratio_sup(design.with_(strain_rate=e)) >= gain_ratio
