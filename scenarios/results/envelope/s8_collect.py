@@ -31,6 +31,7 @@ RUNS = {   # name: (fps, e, gain factor, extra arguments)
     "f07_500_181_true_e": (500, 181, 0.7, "--capture-eT 0.1 --true-e"),     # isolating: not a point
     "f07_1000_386_true_e": (1000, 386, 0.7, "--capture-eT 0.1 --true-e"),
     "half_500_82": (500, 82, 1.0, "--capture-eT 0.1"),             # half the row: its RMS, not a point
+    "half_1000_161.5": (1000, 161.5, 1.0, "--capture-eT 0.1"),
 }
 logs = Path(sys.argv[1])
 runs, rounds, halves = {}, {}, {}
