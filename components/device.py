@@ -1,8 +1,9 @@
 """The standard cross-slot cell stretcher as an assembly (``assembly: components.device:STRETCHER``).
 
 What it holds (thesis chapters 4-5; DESIGN.md section 4): the main and cell syringe pumps in
-follow mode (250 uL glass syringes, stepper micro-steps with their rise, 4.5), the chip network with 100 mm of silicone tubing
-per pump (4.2, 4.5, appendix G), two PDMS membrane valves driven by the voice coil + drive
+follow mode (250 uL glass syringes, stepper micro-steps with their rise, 4.5), 100 mm of silicone tubing
+per pump (components.fluidics.tubing:PiTubing, 4.5, appendix G), the chip network fed by the tubings' pressures
+(components.fluidics.chip:PressureFedChip, 4.2), two PDMS membrane valves driven by the voice coil + drive
 that ``cosim size-actuator`` sizes for a valve that pushes fluid (components/valve/sizing.py:
 K_f 0.2946 N/A, 4 ohm, 0.4 mH, 3.5 g, amplifier 0.0341 V/V, no guide spring), the cell transport from the
 T-junction, the reduced 3T3 fibroblast, the bench's 60 fps camera, and the
@@ -15,8 +16,13 @@ commissioning hook (components.control.commissioning) computes them from the ass
 chip and valves at setup.  ``check_consistency`` refuses a scenario in which two
 components describe the same physical thing differently.
 
-What flows both ways at each interface (the connections below): pumps -> chip flow (the
-chip's pressure does not load the pumps: follow-mode flow sources); chip -> valve chamber
+What flows both ways at each interface (the connections below): pumps -> tubing flow (the
+tubing's pressure does not load the pumps: follow-mode flow sources); tubing -> chip the
+pressure at the chip's inlet hole (a state of the tubing) and chip -> tubing the flow the chip
+draws (pressure/volume: the volume the tubing delivers is the chip's ``volume_pumped``); the
+two tubings and the chip are together exactly the lumped network of ``LUMPED_STRETCHER``
+(ChipNetwork with ``include_tubing``: same nodes, resistances and compliances, so the same
+ODE; scenarios/results/tubing_split.md); chip -> valve chamber
 pressure (and its driving-point resistance) and valve -> chip gap and swept flow A_p dx/dt
 (force/displacement and pressure/volume through the membrane, issue 15); chip -> transport
 the local saddle flow (the cell does not perturb the flow, cell radius << width);
@@ -25,6 +31,7 @@ controller -> valves commands and -> pumps flow set points.
 """
 from __future__ import annotations
 
+import copy
 import math
 
 from cosim.errors import ScenarioError
@@ -41,13 +48,27 @@ CHIP = {"width": "${width}", "viscosity": "${viscosity}", "junction_distance": "
         "tube_length_main": "${tube_length}", "tube_length_cell": "${tube_length}",
         # glass barrel, PTFE-tipped plunger: its compliance taken as 0 against the tubing's
         "syringe_compliance_main": "0 m^3/Pa", "syringe_compliance_cell": "0 m^3/Pa"}
+SPLIT_CHIP = {"width": "${width}", "viscosity": "${viscosity}", "junction_distance": "${junction_distance}"}
+# the glass syringe's compliance taken as 0, as in CHIP
+TUBING = {"length": "${tube_length}", "viscosity": "${viscosity}", "syringe_compliance": "0 m^3/Pa"}
+# PiTubing parameter -> ChipNetwork parameter (``_main`` / ``_cell`` appended where the side matters)
+TUBING_IN_CHIP = {"length": "tube_length", "syringe_compliance": "syringe_compliance", "air_volume": "air_volume",
+                  "inner_diameter": "tube_inner_diameter", "outer_diameter": "tube_outer_diameter",
+                  "youngs_modulus": "tube_youngs_modulus", "poisson": "tube_poisson", "ends": "tube_ends",
+                  "viscosity": "viscosity", "p_atm": "p_atm"}
+SIDED = ("length", "syringe_compliance", "air_volume")
 
 # The standard connections of the device, in one place: [source, target].
 CONNECTIONS = [
     ["controller.q_main_command", "pump_main.q_command"],
     ["controller.q_cell_command", "pump_cell.q_command"],
-    ["pump_main.q", "chip.q_main"],
-    ["pump_cell.q", "chip.q_cell"],
+    ["pump_main.q", "tubing_main.q_in"],
+    ["pump_cell.q", "tubing_cell.q_in"],
+    # the chip inlets at the tubings' downstream pressure, the tubings drained by the chip's inflow
+    ["tubing_main.p_out", "chip.p_main"],
+    ["tubing_cell.p_out", "chip.p_cell"],
+    ["chip.q_in_main", "tubing_main.q_out"],
+    ["chip.q_in_cell", "tubing_cell.q_out"],
     ["controller.command_left", "valve_left.command"],
     ["controller.command_right", "valve_right.command"],
     # the valve pushes fluid (issue 15): chamber pressure on the tip, its driving-point
@@ -100,7 +121,9 @@ STRETCHER = {
         "pump_cell": {"type": "components.fluidics.pumps:SyringePump",
                       "parameters": {"syringe_volume": "250 uL", "stroke": "60 mm", "mode": "follow",
                                      "fidelity": "pulse", "seed": 1}},
-        "chip": {"type": "components.fluidics.chip:ChipNetwork", "parameters": dict(CHIP)},
+        "tubing_main": {"type": "components.fluidics.tubing:PiTubing", "parameters": dict(TUBING)},
+        "tubing_cell": {"type": "components.fluidics.tubing:PiTubing", "parameters": dict(TUBING)},
+        "chip": {"type": "components.fluidics.chip:PressureFedChip", "parameters": dict(SPLIT_CHIP)},
         "valve_left": {"type": "components.valve.valves:MembraneValve", "parameters": dict(SIZED_VALVE)},
         "valve_right": {"type": "components.valve.valves:MembraneValve", "parameters": dict(SIZED_VALVE)},
         "transport": {"type": "components.fluidics.transport:CellTransport",
@@ -127,6 +150,70 @@ STRETCHER = {
     "connections": CONNECTIONS,
     "setup": ["components.device:check_consistency", "components.control.commissioning:commission"],
 }
+
+
+def _lumped_assembly() -> dict:
+    """STRETCHER with the tubing inside the chip network (ChipNetwork, ``include_tubing``)."""
+    asm = copy.deepcopy(STRETCHER)
+    comps = asm["components"]
+    del comps["tubing_main"], comps["tubing_cell"]
+    comps["chip"] = {"type": "components.fluidics.chip:ChipNetwork", "parameters": dict(CHIP)}
+    asm["connections"] = [["pump_main.q", "chip.q_main"], ["pump_cell.q", "chip.q_cell"]] + \
+        [c for c in CONNECTIONS if not any(ref.startswith("tubing_") for ref in c)]
+    return asm
+
+
+# the same device with the tubing lumped into the chip: the base of the assemblies whose setup
+# hooks model the chip as one ChipNetwork (current drive, pressure regulator, pneumatic valve)
+LUMPED_STRETCHER = _lumped_assembly()
+
+
+def lumped(raw: dict) -> dict:
+    """``raw`` (a resolved scenario) with its tubings folded back into the chip: the one
+    ChipNetwork (``include_tubing``) that has the same ODE, for the device models that take the
+    chip alone (commissioning's static device and linearised plant).  A scenario without
+    ``tubing_main``/``tubing_cell`` feeding a PressureFedChip is returned as it is.
+
+    PiTubing ``length``, ``syringe_compliance`` and ``air_volume`` become the chip's
+    ``tube_length_*``, ``syringe_compliance_*`` and ``air_volume_*``; the tube's wall and bore
+    (one set for both tubes in ChipNetwork) must agree between the two tubings, and each
+    tubing must be one Pi section (``n_segments`` 1) and carry the chip's viscosity."""
+    comps = raw.get("components") or {}
+    chip = comps.get("chip") or {}
+    if not str(chip.get("type", "")).endswith(":PressureFedChip") or not {"tubing_main", "tubing_cell"} <= set(comps):
+        return raw
+    out = copy.deepcopy(raw)
+    params = dict(chip.get("parameters") or {})
+    _, chip_si = si_parameters(raw, "chip")
+    shared: dict = {}         # the SI values the two tubings must share
+    for side in ("main", "cell"):
+        name = f"tubing_{side}"
+        tp = (comps[name].get("parameters") or {})
+        _, tsi = si_parameters(raw, name)
+        if int(tsi["n_segments"]) != 1:
+            raise ScenarioError(f"components.{name}.parameters.n_segments", tsi["n_segments"],
+                                "the lumped chip network holds one Pi section per tube")
+        _refuse_mismatch("components.chip.parameters.viscosity", chip_si["viscosity"],
+                         f"components.{name}.parameters.viscosity", tsi["viscosity"], "one liquid")
+        for key, chip_key in TUBING_IN_CHIP.items():
+            if key == "viscosity":
+                continue
+            if key in SIDED:
+                chip_key = f"{chip_key}_{side}"
+            elif key in shared and tsi[key] != shared[key]:
+                raise ScenarioError(f"components.{name}.parameters.{key}", tp.get(key, tsi[key]),
+                                    "the lumped chip network has one tube wall for both tubings")
+            shared[key] = tsi[key]
+            if key in tp:            # as written; PiTubing's defaults are ChipNetwork's (tests/test_tubing_split.py)
+                params[chip_key] = tp[key]
+        del out["components"][name]
+    out["components"]["chip"] = {**chip, "type": "components.fluidics.chip:ChipNetwork", "parameters": params}
+    feeds = {"tubing_main.q_in": "chip.q_main", "tubing_cell.q_in": "chip.q_cell"}
+    out["connections"] = [[src, feeds[dst]] if dst in feeds else [src, dst]
+                          for src, dst in raw.get("connections") or []
+                          if dst in feeds or not (src.startswith("tubing_") or dst.startswith("tubing_"))]
+    return out
+
 
 _SAME = 1e-9   # relative tolerance of "the same value" (values come from the same text)
 

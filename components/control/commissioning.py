@@ -96,6 +96,8 @@ class StaticDevice:
     """The chip network and its valves at steady state for held commands (module docstring)."""
 
     def __init__(self, raw: dict, q_main: float, q_cell: float = 0.0):
+        from components.device import lumped
+        raw = lumped(raw)         # separate tubings folded back into the one chip network
         comps = raw["components"]
         self.dual = "valve" in comps and comps["valve"].get("type", "").endswith(":DualValve")
         names = ["valve"] if self.dual else ["valve_left", "valve_right"]
@@ -225,7 +227,8 @@ def loop_plant(raw: dict, ctrl: dict, bias: float, n: int = 8, f_gain: float = 1
     from components.control.supervisor import parse_levels
     from components.valve.plant_response import linearise
 
-    _, chip = given_parameters(raw, "chip")
+    from components.device import lumped
+    _, chip = given_parameters(lumped(raw), "chip")
     vspec = raw["components"]["valve_left"]
     written = {k: v for k, v in (vspec.get("parameters") or {}).items() if k not in VALVE_START}
     _, valve = given_parameters({"components": {"valve_left": {**vspec, "parameters": written}}}, "valve_left")

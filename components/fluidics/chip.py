@@ -86,6 +86,7 @@ when that module is available and the parameters are not given.  Fallback defaul
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import OrderedDict
 
@@ -128,6 +129,9 @@ _GAPS = ("gap_left", "gap_right", "q_displaced_left", "q_displaced_right")
 
 class ChipNetwork(ContinuousComponent):
     """Tubing + channel network + outlet valves of the cross-slot chip (see module doc)."""
+
+    boundary_nodes: tuple = ()      # nodes at an input pressure (PressureFedChip)
+    output_rows = None              # a subclass's outputs: these rows of _OUT, then the inflows
 
     variables = (
         # cross slot (thesis 4.2, appendix G)
@@ -227,6 +231,69 @@ class ChipNetwork(ContinuousComponent):
         R_arm = lambda L: hy.rect_duct_resistance(mu, L, self.W, self.D) if L > 0 else 0.0  # noqa: E731
         R_split = hy.rect_duct_resistance(mu, p.split_length, p.split_width, p.split_width) if p.split_length > 0 else 0.0
         R_cell = hy.rect_duct_resistance(mu, p.cell_channel_length, p.cell_channel_width, self.D)
+        if p.valve_hole_length > 0:
+            R_in = hy.poiseuille_tube_resistance(mu, p.valve_hole_length, p.valve_inlet_hole_diameter / 2)
+            R_out = hy.poiseuille_tube_resistance(mu, p.valve_hole_length, p.valve_outlet_hole_diameter / 2)
+        else:
+            R_in = R_out = 0.0
+        C = np.zeros(len(NODE_NAMES))
+        edges = []  # (i, j, R) fixed resistances
+        self.resistances = {"split": R_split, "arm": R_arm(p.arm_length),
+                            "arm_below_junction": R_arm(p.junction_distance),
+                            "arm_above_junction": R_arm(p.arm_length - p.junction_distance),
+                            "cell_channel": R_cell, "valve_inlet_hole": R_in, "valve_outlet_hole": R_out}
+        self.compliances = {}
+        nodes = self._feeds(C, edges)
+        C[CENTRE] = p.chip_compliance
+        edges += [(INLET, TOP, R_split + R_arm(p.arm_length - p.junction_distance)),
+                  (TOP, CENTRE, R_arm(p.junction_distance)),
+                  (INLET, CENTRE, R_split + R_arm(p.arm_length)),
+                  (CELL_IN, TOP, R_cell),
+                  (CENTRE, VL, R_arm(p.arm_length)),
+                  (CENTRE, VR, R_arm(p.arm_length))]
+        for i, j, R in edges:
+            if not R > 0:
+                raise ParameterError("arm_length", p.arm_length, "every channel needs a positive length")
+        # reindex to the active nodes
+        idx = {n: k for k, n in enumerate(nodes)}
+        self.nodes = nodes
+        self.idx = idx
+        n = len(nodes)
+        self.C_all = C[nodes]
+        self.G0 = np.zeros((n, n))
+        for i, j, R in edges:
+            self._stamp(self.G0, idx[i], idx[j], 1.0 / R)
+        self.Bq = np.zeros((n, N_IN))
+        self.bnd = [idx[node] for node in self.boundary_nodes]
+        for k, node in enumerate(self.source_nodes):
+            if node not in self.boundary_nodes:
+                self.Bq[idx[node], k] = 1.0
+        inner = np.ones(n, bool)
+        inner[self.bnd] = False
+        self.comp = np.flatnonzero((self.C_all > 0) & inner)
+        self.alg = np.flatnonzero((self.C_all <= 0) & inner)
+        self.state_nodes = [nodes[k] for k in self.comp]
+        self.states = tuple(f"p_{NODE_NAMES[k]}" for k in self.state_nodes) + \
+            ("volume_out_left", "volume_out_right", "volume_pumped", "volume_displaced", "work_displaced")
+        self.nc = len(self.comp)
+        self.edges = edges
+        # flow coefficients
+        vals = [p.alpha, p.dxs_d_outlet_imbalance, p.dys_d_inlet_imbalance]
+        if any(not math.isfinite(v) for v in vals):
+            fa, fx, fy, src = load_flow_coefficients(self.W)
+            self.coefficient_source = src if all(not math.isfinite(v) for v in vals) else f"parameters + {src}"
+            vals = [v if math.isfinite(v) else f for v, f in zip(vals, (fa, fx, fy))]
+        else:
+            self.coefficient_source = "parameters"
+        self.alpha, self.dxs, self.dys = vals
+        self._sys_cache: OrderedDict = OrderedDict()
+        self.x = np.zeros(self.nc + 5)
+
+    def _feeds(self, C, edges) -> list:
+        """The pump feeds: the tubing's nodes, resistances and compliances (``include_tubing``)
+        or the pump-fed inlet nodes alone; sets ``source_nodes`` and returns the active nodes."""
+        p = self.p
+        mu = p.viscosity
         a, b = p.tube_inner_diameter / 2, p.tube_outer_diameter / 2
         if not 0 < a < b:
             raise ParameterError("tube_inner_diameter", p.tube_inner_diameter, "need 0 < inner < outer diameter")
@@ -239,14 +306,6 @@ class ChipNetwork(ContinuousComponent):
         R_tc = hy.poiseuille_tube_resistance(mu, p.tube_length_cell, a)
         C_air_m = hy.air_compliance(p.air_volume_main, p.p_atm)
         C_air_c = hy.air_compliance(p.air_volume_cell, p.p_atm)
-
-        if p.valve_hole_length > 0:
-            R_in = hy.poiseuille_tube_resistance(mu, p.valve_hole_length, p.valve_inlet_hole_diameter / 2)
-            R_out = hy.poiseuille_tube_resistance(mu, p.valve_hole_length, p.valve_outlet_hole_diameter / 2)
-        else:
-            R_in = R_out = 0.0
-        C = np.zeros(len(NODE_NAMES))
-        edges = []  # (i, j, R) fixed resistances
         if p.include_tubing:
             if p.tube_length_main <= 0 or p.tube_length_cell <= 0:
                 raise ParameterError("tube_length_main", p.tube_length_main,
@@ -266,52 +325,10 @@ class ChipNetwork(ContinuousComponent):
         if C[self.source_nodes[0]] <= 0 or C[self.source_nodes[1]] <= 0:
             raise ParameterError("inlet_compliance", p.inlet_compliance,
                                  "the nodes the pumps feed need a positive compliance (keeps outputs free of q feedthrough)")
-        C[CENTRE] = p.chip_compliance
-        edges += [(INLET, TOP, R_split + R_arm(p.arm_length - p.junction_distance)),
-                  (TOP, CENTRE, R_arm(p.junction_distance)),
-                  (INLET, CENTRE, R_split + R_arm(p.arm_length)),
-                  (CELL_IN, TOP, R_cell),
-                  (CENTRE, VL, R_arm(p.arm_length)),
-                  (CENTRE, VR, R_arm(p.arm_length))]
-        for i, j, R in edges:
-            if not R > 0:
-                raise ParameterError("arm_length", p.arm_length, "every channel needs a positive length")
-        self.resistances = {"tube_main": R_tm, "tube_cell": R_tc, "split": R_split,
-                            "arm": R_arm(p.arm_length), "arm_below_junction": R_arm(p.junction_distance),
-                            "arm_above_junction": R_arm(p.arm_length - p.junction_distance),
-                            "cell_channel": R_cell, "valve_inlet_hole": R_in, "valve_outlet_hole": R_out}
-        self.compliances = {"tube_main": C_tm, "tube_cell": C_tc, "air_main": C_air_m, "air_cell": C_air_c,
-                            "syringe_main": p.syringe_compliance_main, "syringe_cell": p.syringe_compliance_cell}
-        # reindex to the active nodes
-        idx = {n: k for k, n in enumerate(nodes)}
-        self.nodes = nodes
-        self.idx = idx
-        n = len(nodes)
-        self.C_all = C[nodes]
-        self.G0 = np.zeros((n, n))
-        for i, j, R in edges:
-            self._stamp(self.G0, idx[i], idx[j], 1.0 / R)
-        self.Bq = np.zeros((n, N_IN))
-        for k, node in enumerate(self.source_nodes):
-            self.Bq[idx[node], k] = 1.0
-        self.comp = np.flatnonzero(self.C_all > 0)
-        self.alg = np.flatnonzero(self.C_all <= 0)
-        self.state_nodes = [nodes[k] for k in self.comp]
-        self.states = tuple(f"p_{NODE_NAMES[k]}" for k in self.state_nodes) + \
-            ("volume_out_left", "volume_out_right", "volume_pumped", "volume_displaced", "work_displaced")
-        self.nc = len(self.comp)
-        self.edges = edges
-        # flow coefficients
-        vals = [p.alpha, p.dxs_d_outlet_imbalance, p.dys_d_inlet_imbalance]
-        if any(not math.isfinite(v) for v in vals):
-            fa, fx, fy, src = load_flow_coefficients(self.W)
-            self.coefficient_source = src if all(not math.isfinite(v) for v in vals) else f"parameters + {src}"
-            vals = [v if math.isfinite(v) else f for v, f in zip(vals, (fa, fx, fy))]
-        else:
-            self.coefficient_source = "parameters"
-        self.alpha, self.dxs, self.dys = vals
-        self._sys_cache: OrderedDict = OrderedDict()
-        self.x = np.zeros(self.nc + 5)
+        self.resistances.update(tube_main=R_tm, tube_cell=R_tc)
+        self.compliances.update(tube_main=C_tm, tube_cell=C_tc, air_main=C_air_m, air_cell=C_air_c,
+                                syringe_main=p.syringe_compliance_main, syringe_cell=p.syringe_compliance_cell)
+        return nodes
 
     # ---- the linear system for given gaps -----------------------------------------------
     @staticmethod
@@ -365,10 +382,13 @@ class ChipNetwork(ContinuousComponent):
             Bq[idx[node], 2 + side] = w[side]
         c, a = self.comp, self.alg
         n = len(self.nodes)
-        # all node pressures p = Pc p_c + Pq q
+        # all node pressures p = Pc p_c + Pq q (a boundary pressure enters as the source -G[:, b] p_b)
         Pc = np.zeros((n, self.nc))
         Pq = np.zeros((n, N_IN))
         Pc[c, np.arange(self.nc)] = 1.0
+        for k, j in enumerate(self.bnd):
+            Bq[:, k] = -G[:, j]
+            Pq[j, k] = 1.0
         if len(a):
             Gaa = G[np.ix_(a, a)]
             Pc[a] = -np.linalg.solve(Gaa, G[np.ix_(a, c)])
@@ -389,13 +409,18 @@ class ChipNetwork(ContinuousComponent):
             ch_u.append(w[side] * Pq[idx[node]] + R1[side] * w[side] * direct)
             out_p.append(Pc[idx[node]] / Rv[side])
             out_u.append(Pq[idx[node]] / Rv[side] + (1.0 - w[side]) * direct)
-        # integrated rows: outflows, pumped and displaced flow, chamber pressures
-        Hp = np.vstack([out_p, np.zeros((2, self.nc)), ch_p])
-        Hu = np.vstack([out_u, [1.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0], ch_u])
-        A = -(0.5 * (G_red + G_red.T)) / Cc[:, None]
+        # the flows the boundary nodes deliver into the network, rows over (p_c, q)
+        in_p = np.array([G[j] @ Pc for j in self.bnd]).reshape(len(self.bnd), self.nc)
+        in_u = np.array([G[j] @ Pq for j in self.bnd]).reshape(len(self.bnd), N_IN)
+        # integrated rows: outflows, pumped (inflow) and displaced flow, chamber pressures
+        pumped_p, pumped_u = (in_p.sum(0), in_u.sum(0)) if self.bnd else (np.zeros(self.nc), [1.0, 1.0, 0.0, 0.0])
+        Hp = np.vstack([out_p, pumped_p, np.zeros(self.nc), ch_p])
+        Hu = np.vstack([out_u, pumped_u, [0.0, 0.0, 1.0, 1.0], ch_u])
+        A = -(0.5 * (G_red + G_red.T)) / Cc[:, None] if self.nc else np.zeros((0, 0))
         B = K / Cc[:, None]
         sysd = {"A": A, "B": B, "Hp": Hp, "Hu": Hu, "Pc": Pc, "Pq": Pq, "Rl": Rl, "Rr": Rr, "Cc": Cc,
-                "R_chamber": (ch_u[0][2], ch_u[1][3]), "rc": (Cc, G_red, K, Hp, Hu)}
+                "R_chamber": (ch_u[0][2], ch_u[1][3]), "rc": (Cc, G_red, K, Hp, Hu),
+                "inflow": (in_p, in_u)}
         self._sys_cache[key] = sysd
         if len(self._sys_cache) > 16:
             self._sys_cache.popitem(last=False)
@@ -441,7 +466,6 @@ class ChipNetwork(ContinuousComponent):
         P = np.zeros(len(NODE_NAMES))
         P[self.nodes] = s["Pc"] @ pc + s["Pq"] @ q
         p_ch = s["Hp"][4:] @ pc + s["Hu"][4:] @ q
-        p = self.p
         R = self.resistances
         q_l = (P[CENTRE] - P[VL]) / R["arm"]
         q_r = (P[CENTRE] - P[VR]) / R["arm"]
@@ -460,12 +484,15 @@ class ChipNetwork(ContinuousComponent):
         imb_in = float(np.clip((q_top - q_bot) / si, -1.0, 1.0)) if si > tiny else 0.0
         stored = float(s["Cc"] @ pc)
         n = self.nc
-        return np.array([P[INLET], P[CENTRE], P[VL], P[VR], q_l, q_r, q_top, q_bot, e,
-                         self.dxs * self.W * imb_out, self.dys * self.W * imb_in,
-                         stored, x[n] + x[n + 1],
-                         P[PM] if p.include_tubing else P[INLET], P[PC] if p.include_tubing else P[CELL_IN],
-                         q_cellch, x[n + 2], s["Rl"], s["Rr"], *p_ch, *s["R_chamber"],
-                         x[n + 3], x[n + 4]])
+        y = np.array([P[INLET], P[CENTRE], P[VL], P[VR], q_l, q_r, q_top, q_bot, e,
+                      self.dxs * self.W * imb_out, self.dys * self.W * imb_in,
+                      stored, x[n] + x[n + 1], P[self.source_nodes[0]], P[self.source_nodes[1]],
+                      q_cellch, x[n + 2], s["Rl"], s["Rr"], *p_ch, *s["R_chamber"],
+                      x[n + 3], x[n + 4]])
+        if self.output_rows is None:
+            return y
+        in_p, in_u = s["inflow"]
+        return np.r_[y[self.output_rows], in_p @ pc + in_u @ q]
 
     # ---- exact step ---------------------------------------------------------------------
     def _do_step(self, t, dt):
@@ -498,6 +525,60 @@ class CompliantChipNetwork(ChipNetwork):
 
 
 assert CompliantChipNetwork.input_names()[:6] == ChipNetwork.input_names()
+
+_FEED_PARAMETERS = ("include_tubing", "tube_inner_diameter", "tube_outer_diameter", "tube_length_main",
+                    "tube_length_cell", "tube_youngs_modulus", "tube_poisson", "tube_ends",
+                    "syringe_compliance_main", "syringe_compliance_cell", "air_volume_main", "air_volume_cell",
+                    "inlet_compliance", "p_atm")
+_BOUNDARY = ("p_main", "p_cell")
+
+
+def _pressure_fed_variables() -> tuple:
+    """ChipNetwork's variables with the pressure inlets in place of the flow inlets and the tubing."""
+    out = []
+    for v in ChipNetwork.variables:
+        if v.name in _FEED_PARAMETERS or v.name in ("p_pump_main", "p_pump_cell", "q_cell"):
+            continue
+        if v.name == "q_main":
+            out += [input("p_main", "Pa", 0.0, "gauge pressure at the chip inlet hole (the main tubing's p_out)"),
+                    input("p_cell", "Pa", 0.0, "gauge pressure at the cell inlet (the cell tubing's p_out)")]
+        elif v.name == "volume_pumped":
+            out.append(dataclasses.replace(v, description="integral of q_in_main + q_in_cell since t=0"))
+        elif v.depends_on == _GAPS:
+            out.append(dataclasses.replace(v, depends_on=_GAPS + _BOUNDARY))
+        else:
+            out.append(v)
+    deps = _GAPS + _BOUNDARY
+    return tuple(out) + (
+        output("q_in_main", "m^3/s", 0.0, "flow the chip draws from the main tubing", depends_on=deps, nominal=1e-12),
+        output("q_in_cell", "m^3/s", 0.0, "flow the chip draws from the cell tubing", depends_on=deps, nominal=1e-12))
+
+
+class PressureFedChip(ChipNetwork):
+    """The chip network fed at its two inlets by pressures (the tubings' downstream node, a state
+    of components.fluidics.tubing:PiTubing); outputs the flows it draws.
+
+    Same network as ChipNetwork without its tubing: the inlet and cell-inlet nodes are
+    boundary nodes at the input pressures p_b, the other nodes are algebraic (or compliant at
+    the centre with ``chip_compliance``), eliminated as in ChipNetwork with the boundary as a
+    source, G_aa p_a = B_a q_d - G_ac p_c - G_ab p_b.  The inflows q_in = G_b. p (the currents the
+    boundaries deliver) have direct feedthrough from p_b, which is a state upstream: no
+    algebraic loop.  ``volume_pumped`` integrates the inflows, so the chip's own balance
+    volume_pumped + volume_displaced = volume_out + volume_stored holds to round-off, and with
+    the tubings' volume_in = volume_out + volume_stored the device's holds across the interface.
+    """
+
+    variables = _pressure_fed_variables()
+    boundary_nodes = (INLET, CELL_IN)
+    output_rows = [i for i, name in enumerate(_OUT) if name not in ("p_pump_main", "p_pump_cell")]
+
+    def _feeds(self, C, edges) -> list:
+        self.source_nodes = (INLET, CELL_IN)
+        return [INLET, CELL_IN, TOP, CENTRE, VL, VR]
+
+
+assert PressureFedChip.input_names() == ("p_main", "p_cell") + ChipNetwork.input_names()[2:]
+assert PressureFedChip.output_names() == tuple(_OUT[i] for i in PressureFedChip.output_rows) + ("q_in_main", "q_in_cell")
 
 
 def summarise(results: dict, scenario=None) -> dict:

@@ -6,6 +6,7 @@ written once symbolically so that a right-hand side and its exact Jacobian cost 
 
     G_aa p_a = B_a q - G_ac p_c                      (algebraic nodes, solved symbolically)
     C_c dp_c/dt = B_c q - G_cc p_c - G_ca p_a        (compliant nodes)
+    q_b = G_b. p                                     (PressureFedChip: what a boundary node delivers)
     d volume_out_side/dt = p_valve/R_v + (1 - w) q_displaced,   w = R2 / (R1 + R2)
     p_chamber = w p_valve + R1 w q_displaced,       d work/dt = sum p_chamber q_displaced
 
@@ -21,7 +22,7 @@ import math
 import casadi as ca
 
 from components.fluidics import hydraulics as hy
-from components.fluidics.chip import CENTRE, CELL_IN, INLET, N_IN, PC, PM, TOP, VL, VR
+from components.fluidics.chip import CENTRE, CELL_IN, INLET, N_IN, TOP, VL, VR
 
 _ODD = range(1, 31, 2)
 
@@ -67,6 +68,9 @@ def chip_function(chip) -> ca.Function:
     c, a = [int(k) for k in chip.comp], [int(k) for k in chip.alg]
     Pc = ca.SX.zeros(n, nc)
     Pq = ca.SX.zeros(n, N_IN)
+    for k, j in enumerate(chip.bnd):     # a boundary pressure enters as the source -G[:, b] p_b
+        Bq[:, k] = -G[:, j]
+        Pq[j, k] = 1.0
     for j, k in enumerate(c):
         Pc[k, j] = 1.0
     if a:
@@ -78,11 +82,15 @@ def chip_function(chip) -> ca.Function:
         for k, node in enumerate(chip.source_nodes):
             e = u[6 + k]
             Cc[c.index(idx[node])] += ca.if_else(ca.logic_and(ca.fabs(e) < ca.inf, e > 0), e, 0.0)
-    G_red = G[c, c] + G[c, a] @ Pc[a, :] if a else G[c, c]
-    K = Bq[c, :] - G[c, a] @ Pq[a, :] if a else Bq[c, :]
     pc = x[:nc]
-    dp = (-(0.5 * (G_red + G_red.T)) @ pc + K @ q) / Cc
+    if nc:
+        G_red = G[c, c] + G[c, a] @ Pc[a, :] if a else G[c, c]
+        K = Bq[c, :] - G[c, a] @ Pq[a, :] if a else Bq[c, :]
+        dp = (-(0.5 * (G_red + G_red.T)) @ pc + K @ q) / Cc
+    else:
+        dp = ca.SX(0, 1)
     P = Pc @ pc + Pq @ q
+    inflow = [G[j, :] @ P for j in chip.bnd]
 
     def node(k):
         return P[idx[k]]
@@ -94,7 +102,7 @@ def chip_function(chip) -> ca.Function:
         R_ch.append(w[side] * Pq[idx[nd], 2 + side] + R1[side] * w[side])
         out.append(node(nd) / Rv[side] + (1.0 - w[side]) * qd)
     work = p_ch[0] * q[2] + p_ch[1] * q[3]
-    dx = ca.vertcat(dp, out[0], out[1], q[0] + q[1], q[2] + q[3], work)
+    dx = ca.vertcat(dp, out[0], out[1], inflow[0] + inflow[1] if inflow else q[0] + q[1], q[2] + q[3], work)
 
     q_l = (node(CENTRE) - node(VL)) / R["arm"]
     q_r = (node(CENTRE) - node(VR)) / R["arm"]
@@ -108,9 +116,10 @@ def chip_function(chip) -> ca.Function:
     imb_in = ca.if_else(si > tiny, ca.fmin(ca.fmax((q_top - q_bot) / si, -1.0), 1.0), 0.0)
     y = ca.vertcat(node(INLET), node(CENTRE), node(VL), node(VR), q_l, q_r, q_top, q_bot, e,
                    chip.dxs * chip.W * imb_out, chip.dys * chip.W * imb_in,
-                   ca.dot(Cc, pc), x[nc] + x[nc + 1],
-                   node(PM) if p.include_tubing else node(INLET), node(PC) if p.include_tubing else node(CELL_IN),
-                   q_cellch, x[nc + 2], Rg[0], Rg[1], p_ch[0], p_ch[1], R_ch[0], R_ch[1],
+                   ca.dot(Cc, pc) if nc else 0.0, x[nc] + x[nc + 1],
+                   node(chip.source_nodes[0]), node(chip.source_nodes[1]), q_cellch, x[nc + 2], Rg[0], Rg[1], p_ch[0], p_ch[1], R_ch[0], R_ch[1],
                    x[nc + 3], x[nc + 4])
+    if chip.output_rows is not None:
+        y = ca.vertcat(y[chip.output_rows], *inflow)
     assert y.shape[0] == len(chip.output_names())
     return ca.Function(f"{chip.name}_equations", [ca.SX.sym("t"), x, u], [dx, y], ["t", "x", "u"], ["dx", "y"])

@@ -28,7 +28,8 @@
   (a - b)/(a + b), the Rayleigh-biased value the summary used to report);
 * ``position_error_rms_um``: RMS of the true cell x (transport.x) from the centre while held,
   time-averaged (the record is per event, not evenly spaced);
-* ``volume_error_rel``: |V_pumped + V_displaced - (V_out + V_stored)| / V_pumped (volume conservation).
+* ``volume_error_rel``: |V_pumped + V_displaced - (V_out + V_stored)| / V_pumped (volume conservation;
+  V_stored the chip's and, where recorded, the separate tubings' ``tubing_*.volume_stored``).
 """
 from __future__ import annotations
 
@@ -128,7 +129,9 @@ def summarise(results, scenario=None) -> dict:
     if vp and vo is not None and vs is not None:
         vd = _get(results, "chip.volume_displaced")          # the membranes' swept volume (issue 15)
         into = vp + (vd[-1] if vd is not None else 0.0)
-        out["volume_error_rel"] = float(abs(into - (vo[-1] + vs[-1])) / vp)
+        stored = vs[-1] + sum(v[-1] for v in (_get(results, "tubing_main.volume_stored"),   # separate tubings
+                                              _get(results, "tubing_cell.volume_stored")) if v is not None)
+        out["volume_error_rel"] = float(abs(into - (vo[-1] + stored)) / vp)
     return out
 
 

@@ -64,8 +64,9 @@ def _bandwidth(f, mag) -> float:
 def _coil(raw: dict) -> dict:
     from components.valve.plant_response import linearise
     bias, G, q = _controller_values(raw)
+    from components.device import lumped
     cls, vp = given_parameters(raw, "valve_left")
-    _, chip = si_parameters(raw, "chip")
+    _, chip = si_parameters(lumped(raw), "chip")
     valve_params = {k: v for k, v in vp.items() if k not in ("initial_command", "initial_p_gauge")}
     valve = cls("v", **valve_params)
     lsb = valve.drive.lsb

@@ -76,9 +76,9 @@ def preload_for_zero_coil_force(raw: dict) -> dict:
 
 
 def _current_drive_assembly() -> dict:
-    from components.device import STRETCHER
+    from components.device import LUMPED_STRETCHER
 
-    asm = copy.deepcopy(STRETCHER)
+    asm = copy.deepcopy(LUMPED_STRETCHER)
     for n in VALVES:
         asm["components"][n]["parameters"].update(
             {"drive_mode": "current", "amplifier_gain": TRANSCONDUCTANCE, "spring_preload": AUTO})

@@ -218,9 +218,9 @@ def _pneumatic_assembly() -> dict:
     controller's ``tau_valve`` is the regulator's 10 ms."""
     import copy
 
-    from components.device import STRETCHER
+    from components.device import LUMPED_STRETCHER
 
-    asm = copy.deepcopy(STRETCHER)
+    asm = copy.deepcopy(LUMPED_STRETCHER)
     asm["parameters"]["valve_gap"] = "17.6 um"
     chip = {"valve_land_length": "300 um", "valve_land_width": "300 um", "valve_hole_length": "0 m"}
     asm["components"]["chip"]["parameters"].update(chip)

@@ -90,9 +90,9 @@ def commission_regulators(raw: dict) -> dict:
 
 
 def _regulated_assembly() -> dict:
-    from components.device import STRETCHER
+    from components.device import LUMPED_STRETCHER
 
-    asm = copy.deepcopy(STRETCHER)
+    asm = copy.deepcopy(LUMPED_STRETCHER)
     for side in SIDES:
         del asm["components"][f"valve_{side}"]
         asm["components"][f"regulator_{side}"] = {
