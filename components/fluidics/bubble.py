@@ -39,12 +39,13 @@ V(p) = V0 p_atm / (p_atm + p) at gauge p, so the liquid it lets in per pascal is
 
     C(p) = -dV/dp = V0 p_atm / (p_atm + p)^2   (~ V0 / p_atm at small gauge pressure).
 
-``TubingBubble`` (a component) outputs C(p) for the pressure where it sits (the chip's
-``p_pump_main``) into the chip's ``compliance_main`` input, which adds it to the node
-capacitance at the main pump end of the tubing.  C(p) is updated only when it moves by
+``TubingBubble`` (a component) outputs C(p) for the pressure where it sits (the pump end of
+the tubing: components.fluidics.tubing:PiTubing ``p_in``, or the lumped chip's ``p_pump_main``)
+into that node's compliance input (PiTubing ``compliance``, or CompliantChipNetwork
+``compliance_main``), which adds it to the node capacitance at the main pump end of the tubing.  C(p) is updated only when it moves by
 more than ``update_tolerance`` (default 1 %) so the chip's matrix-exponential cache stays
 warm; the stored-volume bookkeeping of the chip (sum C p) then holds to that tolerance on
-the bubble's share.  The compliance makes the syringe pump's flow source a low-pass filter
+the bubble's share (the same in the tubing).  The compliance makes the syringe pump's flow source a low-pass filter
 with tau ~ R_chip C: slower response of the stagnation point to the pump, and the stored
 volume makes the centre pressure lag the valves.
 SI units throughout.
@@ -154,7 +155,7 @@ class TubingBubble(Component):
         parameter("volume", "m^3", 1e-9, "bubble volume at atmospheric pressure", min=0.0, max=1e-6),
         parameter("p_atm", "Pa", P_ATM, "atmospheric pressure", min=1.0, max=1e6),
         parameter("update_tolerance", "1", 0.01, "relative change of C before the output is updated", min=0.0, max=1.0),
-        input("p_gauge", "Pa", 0.0, "gauge pressure where the bubble sits (chip p_pump_main)"),
+        input("p_gauge", "Pa", 0.0, "gauge pressure where the bubble sits (tubing p_in or chip p_pump_main)"),
         output("compliance", "m^3/Pa", 0.0, "-dV/dp = V0 p_atm / (p_atm + p)^2", depends_on=()),
         output("gas_volume", "m^3", 0.0, "V0 p_atm / (p_atm + p)", depends_on=()),
     )

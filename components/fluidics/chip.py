@@ -49,6 +49,12 @@ whose isothermal C(p) is pressure dependent).  They enter the cache key like the
 volume_stored = sum C p uses the compliance of the current step, so a compliance that
 changes during a run conserves volume only to the size of its change times p.
 
+``PressureFedChip`` is the same network without its tubing: the inlet and cell-inlet nodes are
+boundaries at input pressures (the downstream node of components.fluidics.tubing:PiTubing, a
+state) and it outputs the flows it draws, ``q_in_main``/``q_in_cell``.  With two one-segment
+PiTubings it has exactly the nodes, resistances and compliances of the lumped network
+(``include_tubing``), so the ODE is the same (the main job's assembly, components.device:STRETCHER).
+
 The network is linear for held gaps; ``_do_step`` integrates it exactly with the augmented
 matrix exponential, pump flows held or linearly
 extrapolated (``du``), gaps held at their value extrapolated to the step's midpoint.
