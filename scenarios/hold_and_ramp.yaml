@@ -49,8 +49,8 @@ outputs: [transport.x, transport.y, controller.x_est, controller.y_est, controll
           valve_left.gap, valve_right.gap, chip.p_inlet, chip.p_centre, chip.p_valve_left,
           chip.p_valve_right, chip.strain_rate, chip.x_stagnation, chip.y_stagnation,
           cell.D, cell.D_x, camera.D_meas, camera.D_abs, camera.found, pump_main.volume, pump_cell.volume,
-          chip.volume_out, chip.volume_stored, chip.volume_displaced, tubing_main.volume_stored,
-          tubing_cell.volume_stored]
+          chip.volume_out, chip.volume_stored, chip.volume_displaced, chip.volume_pumped,
+          tubing_main.volume_stored, tubing_cell.volume_stored, tubing_main.volume_out, tubing_cell.volume_out]
 record_every: 1
 summary:
   strain_rate_max: {of: chip.strain_rate, reduce: max}

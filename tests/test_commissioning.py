@@ -16,8 +16,7 @@ from cosim.run import run_scenario
 from cosim.scenario import ScenarioSpec, read_scenario, resolve_scenario, si_parameters
 
 HOLD = "scenarios/hold_and_ramp.yaml"
-STIFF = ["parameters.tube_length=1 mm", "components.chip.parameters.syringe_compliance_main=0 m^3/Pa",
-         "components.chip.parameters.syringe_compliance_cell=0 m^3/Pa"]
+STIFF = ["parameters.tube_length=1 mm"]   # the syringes' compliance is 0 in the STRETCHER
 LSB = 20.0 / 2 ** 16          # the drive file's 16-bit DAC over -10..10 V
 HOLD_TIME = 0.4               # s per command pair (settled to < 1e-4 by then)
 DELTA = 5e-3                  # V
@@ -32,7 +31,9 @@ def _x_s_under_command_steps(ts, cl, cr, q_main: str, p_start, parameters=None):
     started in balance at the first commands with chamber pressures ``p_start``), the valve
     commands stepped to cl[i] / cr[i] at ts[i] and the last held HOLD_TIME."""
     profile = lambda c: [{"t": f"{t!r} s", "v": f"{v!r} V"} for t, v in zip(ts, c)]
-    scen = {"name": "fd", "assembly": "components.device:STRETCHER", "duration": f"{ts[-1] + HOLD_TIME!r} s",
+    # the lumped network: Gauss-Seidel 1 ms does not carry the split tubing's 1 mm tube on a 200 um
+    # chip (interface time constant below the step; scenarios/results/tubing_split.md)
+    scen = {"name": "fd", "assembly": "components.device:LUMPED_STRETCHER", "duration": f"{ts[-1] + HOLD_TIME!r} s",
             "master": {"type": "gauss_seidel", "step": "1 ms"},
             "components": {
                 "controller": None,

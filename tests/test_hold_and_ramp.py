@@ -33,8 +33,8 @@ SHORT = [
     # pumps the level-2 D bias is 3.62e-3 against a 3 x bar of 3.14e-3 (the other checks pass)
     *[f"components.{pump}.parameters.{key}" for pump in ("pump_main", "pump_cell")
       for key in ("fidelity=mean", "syringe_volume=10 mL", "stroke=50 mm")],
-    "components.chip.parameters.syringe_compliance_main=8e-14 m^3/Pa",
-    "components.chip.parameters.syringe_compliance_cell=8e-14 m^3/Pa",
+    "components.tubing_main.parameters.syringe_compliance=8e-14 m^3/Pa",
+    "components.tubing_cell.parameters.syringe_compliance=8e-14 m^3/Pa",
     "duration=3.5 s",
     "parameters.junction_distance=0.6 mm",      # chip and transport: one T-junction
     "components.controller.parameters.fill_time=0.3 s",

@@ -29,7 +29,10 @@
 * ``position_error_rms_um``: RMS of the true cell x (transport.x) from the centre while held,
   time-averaged (the record is per event, not evenly spaced);
 * ``volume_error_rel``: |V_pumped + V_displaced - (V_out + V_stored)| / V_pumped (volume conservation;
-  V_stored the chip's and, where recorded, the separate tubings' ``tubing_*.volume_stored``).
+  V_stored the chip's and, where recorded, the separate tubings' ``tubing_*.volume_stored`` and the
+  volume between them, ``volume_in_transit_rel`` = |sum tubing_*.volume_out - chip.volume_pumped| /
+  V_pumped: what a co-simulation master has handed on from the tubings and the chip not yet
+  received, ~ q h; 0 to the tolerance when the hybrid master co-integrates them).
 """
 from __future__ import annotations
 
@@ -131,6 +134,14 @@ def summarise(results, scenario=None) -> dict:
         into = vp + (vd[-1] if vd is not None else 0.0)
         stored = vs[-1] + sum(v[-1] for v in (_get(results, "tubing_main.volume_stored"),   # separate tubings
                                               _get(results, "tubing_cell.volume_stored")) if v is not None)
+        delivered = [_get(results, f"tubing_{side}.volume_out") for side in ("main", "cell")]
+        received = _get(results, "chip.volume_pumped")
+        if received is not None and all(v is not None for v in delivered):
+            # delivered by the tubings, not yet received by the chip: a co-simulation master
+            # exchanges the chip's inflow once per step (0 to the tolerance when co-integrated)
+            transit = sum(v[-1] for v in delivered) - received[-1]
+            out["volume_in_transit_rel"] = float(abs(transit) / vp)
+            stored += transit
         out["volume_error_rel"] = float(abs(into - (vo[-1] + stored)) / vp)
     return out
 

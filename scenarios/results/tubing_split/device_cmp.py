@@ -18,7 +18,7 @@ DUR = sys.argv[1] if len(sys.argv) > 1 else "4 s"
 REPS = int(sys.argv[2]) if len(sys.argv) > 2 else 2
 text = Path("scenarios/hold_and_ramp.yaml").read_text()
 lumped = text.replace("assembly: components.device:STRETCHER", "assembly: components.device:LUMPED_STRETCHER")
-lumped = re.sub(r", tubing_main.volume_stored,\s*tubing_cell.volume_stored\]", "]", lumped)
+lumped = re.sub(r",\s*tubing_main\.volume_stored[^\]]*\]", "]", lumped)
 LUMPED = Path(tempfile.mkdtemp(prefix="tubing_split_")) / "hold_and_ramp_lumped.yaml"
 LUMPED.write_text(lumped)
 FILES = {"split": "scenarios/hold_and_ramp.yaml", "lumped": LUMPED}

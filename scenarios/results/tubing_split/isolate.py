@@ -18,7 +18,7 @@ def variant(path, lumped):
     text = Path(path).read_text()
     if lumped:
         text = text.replace("assembly: components.device:STRETCHER", "assembly: components.device:LUMPED_STRETCHER")
-        text = re.sub(r", tubing_main.volume_stored,\s*tubing_cell.volume_stored\]", "]", text)
+        text = re.sub(r",\s*tubing_main\.volume_stored[^\]]*\]", "]", text)
     out = TMP / f"{Path(path).stem}_{'lumped' if lumped else 'split'}.yaml"
     out.write_text(text.replace("tuning: scenarios/", f"tuning: {Path.cwd()}/scenarios/"))
     return out
