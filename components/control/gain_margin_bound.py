@@ -57,6 +57,7 @@ import numpy as np
 from scipy.linalg import eigvals
 
 from components.control.design_plant import PlantDesign, delay_augmented, saddle_actuator_model
+from components.control.tuning import highest_holdable
 
 GAIN_RATIO_30 = 1.3 / 0.7        # +-30 % plant gain
 
@@ -126,10 +127,4 @@ def design_gain_ratio_sup(design: PlantDesign) -> float:
 def max_strain_rate_bound(design: PlantDesign, gain_ratio: float = GAIN_RATIO_30, rtol: float = 1e-4) -> float:
     """Largest e for which K_sup(e) >= gain_ratio (K_sup falls with e), by bisection."""
     ok = lambda e: design_gain_ratio_sup(design.with_(strain_rate=e)) >= gain_ratio
-    lo, hi = 1e-3 / design.frame_period, 5.0 / design.frame_period
-    if not ok(lo):
-        return 0.0
-    while hi / lo > 1.0 + rtol:
-        mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo
+    return highest_holdable(ok, 1e-3 / design.frame_period, 5.0 / design.frame_period, rtol)

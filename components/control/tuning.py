@@ -52,9 +52,21 @@ GAIN_FACTORS = (0.7, 1.0, 1.3)          # the plant gain is known to +-30 % (iss
 FRAME_RATES = (15.0, 60.0, 500.0, 1000.0)
 
 
+def highest_holdable(ok, lo: float, hi: float, rtol: float) -> float:
+    """Largest e in [lo, hi) with ok(e), for ok true below a threshold and false above it:
+    bisection in ln e to a relative width rtol (0 when ok(lo) is false)."""
+    if not ok(lo):
+        return 0.0
+    while hi / lo > 1 + rtol:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return lo
+
+
 # ---------------------------------------------------------------------------------------
 # PID: affine closed loop, robust radius, Nelder-Mead, CasADi
 # ---------------------------------------------------------------------------------------
+
 def _um(design: PlantDesign) -> PlantDesign:
     """The same plant with lengths in micrometres (eigenvalues unchanged, O(1) entries)."""
     return design.with_(plant_gain=design.plant_gain * 1e6, sigma_meas=design.sigma_meas * 1e6,
@@ -302,15 +314,9 @@ def max_strain_rate(design: PlantDesign, law: str = "pid", gain_factors=GAIN_FAC
             return False
     if e_hi is None:
         e_hi = 4.0 / max(design.frame_period, 1e-6)
-    if not ok(e_lo):
-        return 0.0
     if ok(e_hi):
         return e_hi
-    lo, hi = e_lo, e_hi
-    while hi / lo > 1 + rtol:
-        mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo
+    return highest_holdable(ok, e_lo, e_hi, rtol)
 
 
 def fixed_gain_limit(design: PlantDesign, gains: PIDGains, e_lo: float, e_hi: float,
@@ -431,13 +437,7 @@ def max_strain_rate_lqg(design: PlantDesign, delta_max: float, gain_factors=GAIN
     (``gain_at``: e -> the plant's G there, default the design's)."""
     at = _at(design, gain_at)
     ok = lambda e: tune_lqg(at(e), delta_max, gain_factors, starts=2)["radius"] < 1.0
-    lo, hi = 0.05 / design.frame_period, 2.0 / design.frame_period
-    if not ok(lo):
-        return 0.0
-    while hi / lo > 1 + rtol:
-        mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
-    return lo
+    return highest_holdable(ok, 0.05 / design.frame_period, 2.0 / design.frame_period, rtol)
 
 
 def _at(design: PlantDesign, gain_at):
