@@ -136,6 +136,7 @@ def test_dual_spec_x_s_per_lsb_is_the_dual_valves_step_response(setup):
     step, per LSB, to 3 %; and the dual's centre needs no holding force."""
     from components.control.commissioning import controller_parameters, operating_flow
     from components.valve.plant_response import TWO_WAY_SIZED_VALVE as tw
+    from components.device import lumped
     from cosim.scenario import given_parameters, read_scenario
     _, k_mem, area, dv, _, ref, cat = setup
     spec = dataclasses.replace(vs.Spec(), dual=True)
@@ -147,7 +148,7 @@ def test_dual_spec_x_s_per_lsb_is_the_dual_valves_step_response(setup):
 
     _, raw = read_scenario("scenarios/hold_and_ramp_dual.yaml")
     q = operating_flow(controller_parameters(raw))
-    ccls, cp = given_parameters(raw, "chip")
+    ccls, cp = given_parameters(lumped(raw), "chip")      # the chip with its tubing, fed by flows
     chip = ccls("chip", **cp)
     vcls, vp = given_parameters(raw, "valve")
     assert vp["force_constant"] == tw["force_constant"] and vp["amplifier_gain"] == tw["amplifier_gain"]

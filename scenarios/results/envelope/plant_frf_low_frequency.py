@@ -13,10 +13,11 @@ import numpy as np
 from components.control.commissioning import VALVE_START
 from components.valve.plant_response import linearise
 from cosim.scenario import given_parameters, read_scenario
+from components.device import lumped
 
 _, raw = read_scenario(Path("scenarios/hold_and_ramp.yaml"), [])
 bias = float(str(raw["components"]["controller"]["parameters"]["bias_command"]).split()[0])
-_, chip = given_parameters(raw, "chip")
+_, chip = given_parameters(lumped(raw), "chip")
 vspec = raw["components"]["valve_left"]
 written = {k: v for k, v in (vspec.get("parameters") or {}).items() if k not in VALVE_START}
 _, valve = given_parameters({"components": {"valve_left": {**vspec, "parameters": written}}}, "valve_left")

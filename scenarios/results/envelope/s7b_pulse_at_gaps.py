@@ -21,6 +21,7 @@ from components.control.commissioning import VALVE_START, given_parameters
 from components.control.design_plant import gain_schedule
 from components.control.envelope import Plan
 from cosim.scenario import read_scenario
+from components.device import lumped
 
 T = 1e-3
 e, bias, gaps = float(sys.argv[1]), float(sys.argv[2]), [float(v) * 1e-6 for v in sys.argv[3:]]
@@ -32,7 +33,7 @@ _, raw = read_scenario(scen, plan.overrides(1000.0, "lqg", 600.0, 1.0))
 ctl = raw["components"]["controller"]["parameters"]
 tau = float(str(ctl["tau_valve"]).split()[0])
 G = gain_schedule(ctl["plant_gain_schedule"], float(str(ctl["plant_gain"]).split()[0]))(e)
-_, chip = given_parameters(raw, "chip")
+_, chip = given_parameters(lumped(raw), "chip")
 vspec = raw["components"]["valve_left"]
 written = {k: v for k, v in (vspec.get("parameters") or {}).items() if k not in VALVE_START}
 _, valve = given_parameters({"components": {"valve_left": {**vspec, "parameters": written}}}, "valve_left")

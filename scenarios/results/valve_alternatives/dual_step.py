@@ -7,13 +7,14 @@ import sys
 import numpy as np
 from cosim.scenario import read_scenario, given_parameters
 from components.control.commissioning import operating_flow, controller_parameters
+from components.device import lumped
 ov = sys.argv[1:]
 _, raw = read_scenario("scenarios/hold_and_ramp_dual.yaml", ov)
 c = raw["components"]["controller"]["parameters"]
 print("commissioned:", c["dual_bias"], c["plant_gain"], raw["derived"]["commissioning"])
 bias = float(c["dual_bias"].split()[0]); G = float(c["plant_gain"].split()[0])
 q = operating_flow(controller_parameters(raw))
-ccls, cp = given_parameters(raw, "chip"); chip = ccls("chip", **cp)
+ccls, cp = given_parameters(lumped(raw), "chip"); chip = ccls("chip", **cp)
 vcls, vp = given_parameters(raw, "valve"); v = vcls("valve", **{**vp, "ideal_dac": True, "dac_update_rate": 0.0})
 dt, step = 1e-4, 1e-3
 # settle at the bias (quasi-static start is not available: run 2 s at the bias, 1 ms)
