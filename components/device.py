@@ -145,7 +145,8 @@ STRETCHER = {
                                       # e from the commanded flows through a copy of the chip model
                                       # at the commissioned gap, never the true chip.strain_rate
                                       "strain_rate_source": "model", "flow_model": dict(CHIP),
-                                      "flow_model_gap": "${valve_gap}"}},
+                                      "flow_model_gap": "${valve_gap}",
+                                      "flow_model_valve": dict(SIZED_VALVE)}},
     },
     "connections": CONNECTIONS,
     "setup": ["components.device:check_consistency", "components.control.commissioning:commission"],

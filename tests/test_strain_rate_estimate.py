@@ -3,6 +3,7 @@ network's own exact step and output, driven by the same held flows."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from components.control.strain_rate_estimate import StrainRateEstimator
 from components.fluidics.chip import ChipNetwork
@@ -27,3 +28,76 @@ def test_the_estimate_is_the_chip_networks_own_step_and_output():
         worst, top = max(worst, abs(e - ref)), max(top, abs(ref))
     assert top > 0.1
     assert worst <= 1e-9 * top
+
+
+# the main job's chip (100 mm tubing per pump, glass syringes) and its sized two-way valves, SI
+CHIP = dict(width=100e-6, viscosity=1e-3, junction_distance=1.5e-3, tube_length_main=0.1, tube_length_cell=0.1,
+            syringe_compliance_main=0.0, syringe_compliance_cell=0.0)
+VALVE = dict(actuator="A12-17-000A", force_constant=0.2946, resistance=4.0, inductance=0.4e-3, moving_mass=3.5e-3,
+             amplifier_gain=0.0341, viscosity=1e-3)
+UL_MIN = 1e-9 / 60
+
+
+def _bias_for_gap(q, gap):
+    from scipy.optimize import brentq
+    from components.valve.plant_response import _Assembly, operating_point
+
+    def mean_gap(b):
+        a = _Assembly(CHIP, VALVE, q, 0.0, b, True)
+        return a.chip_inputs(a.unpack(operating_point(a))[1])[2] - gap
+    return brentq(mean_gap, 0.3, 1.2, xtol=1e-9)
+
+
+@pytest.mark.slow
+def test_the_valve_chip_estimate_settles_to_the_cross_slot_steady_state():
+    """Steady state, independent of the valves: e = alpha (q_main + q_cell) / (2 W^2 D)."""
+    from components.control.strain_rate_estimate import ValveChipStrainRateEstimator
+
+    est = ValveChipStrainRateEstimator(CHIP, VALVE, 0.66)
+    est.command(2.0 * UL_MIN, 0.3 * UL_MIN)
+    est.advance(0.0)
+    est.command(3.0 * UL_MIN, 0.1 * UL_MIN)
+    e = est.advance(30.0)                     # the chip's RC modes (< 2 s) settled; the gaps drift on
+    assert abs(e / (est.per_flow * 3.1 * UL_MIN) - 1.0) <= 2e-3
+
+
+@pytest.mark.slow
+def test_the_valve_chip_estimate_follows_the_nonlinear_device_on_a_climb():
+    """The 500 fps climb of the envelope (capture at e T = 0.1, levels 2.05 / 3.15 / 4.83 uL/min):
+    the chip and both membrane valves at the bias, their nonlinear continuous forms integrated
+    by Radau, against the estimates.  The chip-only copy at the bias gap reads 6-9 % low there
+    (the pressure opens the valves: lower outlet resistance, faster tubing discharge); the
+    valve-chip model must stay within 2 %."""
+    from scipy.integrate import solve_ivp
+    from components.control.strain_rate_estimate import ValveChipStrainRateEstimator
+    from components.valve.plant_response import _Assembly, operating_point
+
+    gap = 30.2e-6
+    old = StrainRateEstimator(CHIP, gap)
+    q_cap = 50.0 / old.per_flow
+    bias = _bias_for_gap(q_cap, gap)
+    new = ValveChipStrainRateEstimator(CHIP, VALVE, bias)
+    a = _Assembly(CHIP, VALVE, q_cap, 0.0, bias, True)
+    X = operating_point(a)
+    for est in (old, new):
+        est.command(q_cap, 0.0)
+        est.advance(0.0)
+    old.advance(300.0)                        # the chip copy settled at the capture flow
+    old.t = 0.0
+    k = ChipNetwork.output_names().index("strain_rate")
+    err_old, err_new, t0 = [], [], 0.0
+    for q, hold in ((2.05038 * UL_MIN, 0.4), (3.14826 * UL_MIN, 0.4), (4.834 * UL_MIN, 0.6)):
+        a.q = (q, 0.0)
+        for est in (old, new):
+            est.command(q, 0.0)
+        ts = t0 + np.arange(1, int(round(hold / 2e-3)) + 1) * 2e-3
+        sol = solve_ivp(lambda t, x: a.evaluate(x, 0.0)[0], (t0, ts[-1]), X, method="Radau", t_eval=ts,
+                        rtol=1e-8, atol=1e-12)
+        for j, t in enumerate(sol.t):
+            xc, xv = a.unpack(sol.y[:, j])
+            e_true = float(a.chip.outputs(0.0, xc, a.chip_inputs(xv))[k])
+            err_old.append(old.advance(t) / e_true - 1.0)
+            err_new.append(new.advance(t) / e_true - 1.0)
+        X, t0 = sol.y[:, -1], ts[-1]
+    assert min(err_old) <= -0.06              # the chip-only copy's bias on this climb
+    assert max(np.abs(err_new)) <= 0.02

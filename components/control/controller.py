@@ -78,7 +78,7 @@ from cosim.variables import input, output, parameter
 
 from components.control.design_plant import (PlantDesign, actuator_equilibrium, actuator_states, actuator_stages,
                                              estimator_model, gain_schedule, lqr_gain, lqr_gain_undelayed)
-from components.control.strain_rate_estimate import StrainRateEstimator
+from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
 from components.control.tuning import schedule_row_at
@@ -144,6 +144,8 @@ class TrackerController(DiscreteComponent):
         parameter("flow_model", "", {}, "ChipNetwork parameters of the commissioned chip model", type="string"),
         parameter("flow_model_gap", "m", 0.0, "both valves' gap at the bias command (commissioning)", min=0.0,
                   max=1e-3),
+        parameter("flow_model_valve", "", {}, "MembraneValve parameters: the e model includes the valves at the bias",
+                  type="string"),
         parameter("capture_eT", "", 0.0, "> 0: capture at the flow giving e T = this (model)", min=0.0, max=10.0),
         parameter("tuning", "", "", "YAML written by cosim tune-controller (overrides)", type="string"),
         # ---- tracker ----
@@ -209,7 +211,8 @@ class TrackerController(DiscreteComponent):
         if p.strain_rate_source == "model" or p.capture_eT > 0.0:
             if not isinstance(p.flow_model, dict) or not p.flow_model:
                 raise ParameterError("flow_model", p.flow_model, "the chip parameters are needed for the e model")
-            self.e_model = StrainRateEstimator(p.flow_model, p.flow_model_gap)
+            self.e_model = (ValveChipStrainRateEstimator(p.flow_model, p.flow_model_valve, p.bias_command)
+                            if p.flow_model_valve else StrainRateEstimator(p.flow_model, p.flow_model_gap))
         if p.plant_gain == 0.0:
             raise ParameterError("plant_gain", 0.0, "must be nonzero (its sign is the valve's)")
         try:

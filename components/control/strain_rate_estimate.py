@@ -36,20 +36,23 @@ from cosim.component import ParameterError
 from cosim.units import UnitError, parse_quantity
 
 
-def _chip_parameters(params: dict) -> dict:
-    """The chip parameters in SI (scenario strings like '100 um' parsed with the chip's units)."""
+def _chip_class():
     from components.fluidics.chip import ChipNetwork
+    return ChipNetwork
 
-    units = {v.name: v.unit for v in ChipNetwork.variables if v.causality.name == "PARAMETER"}
+
+def _parameters(params: dict, where: str, cls) -> dict:
+    """``cls``'s parameters in SI (scenario strings like '100 um' parsed with its units)."""
+    units = {v.name: v.unit for v in cls.variables if v.causality.name == "PARAMETER"}
     out = {}
     for key, value in (params or {}).items():
         if key not in units:
-            raise ParameterError(f"flow_model.{key}", value, "not a ChipNetwork parameter")
+            raise ParameterError(f"{where}.{key}", value, f"not a {cls.__name__} parameter")
         if isinstance(value, str) and units[key] not in ("", "1"):
             try:
                 value = parse_quantity(value, units[key])
             except UnitError as exc:
-                raise ParameterError(f"flow_model.{key}", value, str(exc)) from exc
+                raise ParameterError(f"{where}.{key}", value, str(exc)) from exc
         out[key] = value
     return out
 
@@ -62,7 +65,7 @@ class StrainRateEstimator:
 
         if not bias_gap > 0.0:
             raise ParameterError("flow_model_gap", bias_gap, "the valves' gap at the bias must be > 0")
-        self.chip = ChipNetwork(name="flow_model", **_chip_parameters(chip_parameters))
+        self.chip = ChipNetwork(name="flow_model", **_parameters(chip_parameters, "flow_model", ChipNetwork))
         self.gap = float(bias_gap)
         self.t = 0.0
         self.q = np.zeros(2)
@@ -109,3 +112,98 @@ class StrainRateEstimator:
     def command(self, q_main: float, q_cell: float) -> None:
         """The flows the pumps are told to deliver from now on."""
         self.q = np.array([q_main, q_cell], float)
+
+
+
+class ValveChipStrainRateEstimator(StrainRateEstimator):
+    """e_hat(t) from the commanded flows through the chip with its two membrane valves held at
+    the bias command (the two-way valves' gaps and swept volume included), scheduled on e."""
+
+    GRID = 1.05                               # ratio between neighbouring linearisation flows
+    E_MIN = 1.0                               # [1/s] the lowest linearisation point
+    GAP_STEP = 0.1e-6                         # [m] between neighbouring linearisation gaps
+
+    def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float):
+        from components.valve.plant_response import _Assembly
+        from components.valve.valves import MembraneValve
+
+        chip = _parameters(chip_parameters, "flow_model", _chip_class())
+        held = {k: v for k, v in (valve_parameters or {}).items() if k not in ("initial_command", "initial_p_gauge")}
+        valve = _parameters(held, "flow_model_valve", MembraneValve)
+        self.asm = _Assembly(chip, valve, 0.0, 0.0, float(bias_command), True)
+        self.chip = self.asm.chip
+        self._k = self.chip.output_names().index("strain_rate")
+        self.t = 0.0
+        self.q = np.zeros(2)
+        self._models: dict = {}
+        self._X = None
+        self.value = 0.0
+
+    def _e(self, X: np.ndarray) -> float:
+        xc, xv = self.asm.unpack(X)
+        return float(self.chip.outputs(0.0, xc, self.asm.chip_inputs(xv))[self._k])
+
+    def _model(self, key: tuple) -> dict:
+        """The linearisation at grid point (j, l): q_main = E_MIN GRID^j / per_flow, both gaps
+        held at l GAP_STEP, every faster mode relaxed (plant_response.held_gap_point)."""
+        from components.valve.plant_response import _jacobians, _scale, held_gap_point
+
+        if key not in self._models:
+            asm, (j, l) = self.asm, key
+            q0 = (self.E_MIN * self.GRID ** j / self.per_flow, 0.0)
+            asm.q = q0
+            X0 = held_gap_point(asm, l * self.GAP_STEP)
+            f0 = asm.evaluate(X0, 0.0)[0]
+            A = _jacobians(asm, X0)[0]
+            n = len(X0)
+            B = np.empty((n, 3))
+            B[:, 2] = f0                          # the slow drift of the held gaps
+            for i in range(2):
+                dq = 1e-4 * q0[0]
+                qp, qm = list(q0), list(q0)
+                qp[i] += dq
+                qm[i] -= dq
+                asm.q = tuple(qp)
+                fp = asm.evaluate(X0, 0.0)[0]
+                asm.q = tuple(qm)
+                fm = asm.evaluate(X0, 0.0)[0]
+                B[:, i] = (fp - fm) / (2 * dq)
+            asm.q = q0
+            h = 1e-4 * np.maximum(np.abs(X0), _scale(asm))
+            row = np.array([(self._e(X0 + h[i] * np.eye(n)[i]) - self._e(X0 - h[i] * np.eye(n)[i])) / (2 * h[i])
+                            for i in range(n)])
+            self._models[key] = dict(X0=X0, q0=np.array(q0), A=A, B=B, row=row, e0=self._e(X0), steps={})
+        return self._models[key]
+
+    def _index(self, e: float, X: np.ndarray) -> tuple:
+        gaps = self.asm.chip_inputs(self.asm.unpack(X)[1])[2:4]
+        return (int(round(np.log(max(e, self.E_MIN) / self.E_MIN) / np.log(self.GRID))),
+                int(round(0.5 * float(gaps.sum()) / self.GAP_STEP)))
+
+    def _step(self, m: dict, dt: float) -> tuple:
+        """(Phi, Gamma) of the ZOH step dt (augmented matrix exponential), cached."""
+        from scipy.linalg import expm
+
+        if dt not in m["steps"]:
+            n = len(m["X0"])
+            M = np.zeros((n + 3, n + 3))
+            M[:n, :n], M[:n, n:] = m["A"] * dt, m["B"] * dt
+            E = expm(M)
+            m["steps"][dt] = (E[:n, :n], E[:n, n:])
+        return m["steps"][dt]
+
+    def advance(self, t: float) -> float:
+        """Integrate the model to ``t`` under the flows commanded since the last call."""
+        from components.valve.plant_response import operating_point
+
+        if self._X is None:                       # starts at the first commanded flows' balance
+            self.asm.q = (float(self.q[0]), float(self.q[1]))
+            self._X = operating_point(self.asm)
+            self.value = self._e(self._X)
+        if t > self.t:
+            m = self._model(self._index(self.value, self._X))
+            Phi, Gam = self._step(m, round(t - self.t, 12))
+            self._X = m["X0"] + Phi @ (self._X - m["X0"]) + Gam @ np.append(self.q - m["q0"], 1.0)
+            self.t = t
+            self.value = float(m["e0"] + m["row"] @ (self._X - m["X0"]))
+        return self.value
