@@ -146,7 +146,7 @@ STRETCHER = {
                                       # at the commissioned gap, never the true chip.strain_rate
                                       "strain_rate_source": "model", "flow_model": dict(CHIP),
                                       "flow_model_gap": "${valve_gap}",
-                                      "flow_model_valve": dict(SIZED_VALVE)}},
+                                      "flow_model_valve": {k: v for k, v in SIZED_VALVE.items() if not k.startswith("initial_")}}},
     },
     "connections": CONNECTIONS,
     "setup": ["components.device:check_consistency", "components.control.commissioning:commission"],

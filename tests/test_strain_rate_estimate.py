@@ -53,7 +53,7 @@ def test_the_valve_chip_estimate_settles_to_the_cross_slot_steady_state():
     """Steady state, independent of the valves: e = alpha (q_main + q_cell) / (2 W^2 D)."""
     from components.control.strain_rate_estimate import ValveChipStrainRateEstimator
 
-    est = ValveChipStrainRateEstimator(CHIP, VALVE, 0.66)
+    est = ValveChipStrainRateEstimator(CHIP, VALVE, 0.66, 30.2e-6)
     est.command(2.0 * UL_MIN, 0.3 * UL_MIN)
     est.advance(0.0)
     est.command(3.0 * UL_MIN, 0.1 * UL_MIN)
@@ -63,7 +63,8 @@ def test_the_valve_chip_estimate_settles_to_the_cross_slot_steady_state():
 
 @pytest.mark.slow
 def test_the_valve_chip_estimate_follows_the_nonlinear_device_on_a_climb():
-    """The 500 fps climb of the envelope (capture at e T = 0.1, levels 2.05 / 3.15 / 4.83 uL/min):
+    """The 500 fps climb of the envelope (from rest: 1 s at the capture flow, e T = 0.1, then
+    levels 2.05 / 3.15 / 4.83 uL/min):
     the chip and both membrane valves at the bias, their nonlinear continuous forms integrated
     by Radau, against the estimates.  The chip-only copy at the bias gap reads 6-9 % low there
     (the pressure opens the valves: lower outlet resistance, faster tubing discharge); the
@@ -76,17 +77,18 @@ def test_the_valve_chip_estimate_follows_the_nonlinear_device_on_a_climb():
     old = StrainRateEstimator(CHIP, gap)
     q_cap = 50.0 / old.per_flow
     bias = _bias_for_gap(q_cap, gap)
-    new = ValveChipStrainRateEstimator(CHIP, VALVE, bias)
+    new = ValveChipStrainRateEstimator(CHIP, VALVE, bias, gap)
     a = _Assembly(CHIP, VALVE, q_cap, 0.0, bias, True)
-    X = operating_point(a)
+    X = operating_point(a)                    # the device's start: chip at rest, tips at rest at the gap
+    X[:a.nc] = 0.0
+    for j in range(2):
+        X[a.nc + j * a.nv + 1:a.nc + j * a.nv + 3] = (a.valves[j].p.gap_open - gap, 0.0)
     for est in (old, new):
         est.command(q_cap, 0.0)
         est.advance(0.0)
-    old.advance(300.0)                        # the chip copy settled at the capture flow
-    old.t = 0.0
     k = ChipNetwork.output_names().index("strain_rate")
     err_old, err_new, t0 = [], [], 0.0
-    for q, hold in ((2.05038 * UL_MIN, 0.4), (3.14826 * UL_MIN, 0.4), (4.834 * UL_MIN, 0.6)):
+    for q, hold in ((q_cap, 1.0), (2.05038 * UL_MIN, 0.4), (3.14826 * UL_MIN, 0.4), (4.834 * UL_MIN, 0.6)):
         a.q = (q, 0.0)
         for est in (old, new):
             est.command(q, 0.0)
@@ -96,8 +98,10 @@ def test_the_valve_chip_estimate_follows_the_nonlinear_device_on_a_climb():
         for j, t in enumerate(sol.t):
             xc, xv = a.unpack(sol.y[:, j])
             e_true = float(a.chip.outputs(0.0, xc, a.chip_inputs(xv))[k])
-            err_old.append(old.advance(t) / e_true - 1.0)
-            err_new.append(new.advance(t) / e_true - 1.0)
+            e_old, e_new = old.advance(t), new.advance(t)
+            if t > 1.0:                       # the climb
+                err_old.append(e_old / e_true - 1.0)
+                err_new.append(e_new / e_true - 1.0)
         X, t0 = sol.y[:, -1], ts[-1]
     assert min(err_old) <= -0.06              # the chip-only copy's bias on this climb
     assert max(np.abs(err_new)) <= 0.02

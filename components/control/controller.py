@@ -211,7 +211,8 @@ class TrackerController(DiscreteComponent):
         if p.strain_rate_source == "model" or p.capture_eT > 0.0:
             if not isinstance(p.flow_model, dict) or not p.flow_model:
                 raise ParameterError("flow_model", p.flow_model, "the chip parameters are needed for the e model")
-            self.e_model = (ValveChipStrainRateEstimator(p.flow_model, p.flow_model_valve, p.bias_command)
+            self.e_model = (ValveChipStrainRateEstimator(p.flow_model, p.flow_model_valve, p.bias_command,
+                                                         p.flow_model_gap)
                             if p.flow_model_valve else StrainRateEstimator(p.flow_model, p.flow_model_gap))
         if p.plant_gain == 0.0:
             raise ParameterError("plant_gain", 0.0, "must be nonzero (its sign is the valve's)")

@@ -22,6 +22,29 @@ strain-rate output as a row, taken once from the chip's output map by linearity 
 at unit states and flows).  This is the chip's own step and output without their per-call
 overhead (1.9 ms of a 60 fps frame, issue 14).
 
+Two models, both "the commanded flows through the commissioned device":
+
+* :class:`StrainRateEstimator`: the chip alone, both gaps held at the commissioned bias gap
+  (``flow_model_gap``).  Exact while the gaps stay there; it is not exact on a climb.
+* :class:`ValveChipStrainRateEstimator` (the device's, ``flow_model_valve``): the chip with
+  both two-way membrane valves at the bias command, starting as the device does (chip at
+  rest, both tips at rest at the commissioned gap ``flow_model_gap``), common mode (delta = 0), the coupling of
+  components.valve.plant_response: the chamber pressure p_ch loads each tip, m dv/dt =
+  K_f i + F_0 - k x - A_p p_ch (+ contact), the gap g = h0 - x sets the outlet resistance
+  (R ~ 1/g^3, thesis 4.3), and the swept flow A_p dx/dt enters the chamber node.  A climb
+  raises p_ch, the membranes retract along their slow mode (tau = A_p^2 R_ch / k ~ 13-25 s)
+  and the swept volume delays that, but the gaps open by 3.5 um over the 500 fps envelope's
+  climb (30.2 -> 33.7 um), the outlet resistance falls and the tubings discharge faster: the
+  true e leads the chip-only copy by 6-9 % (scenarios/results/envelope.md, session 8, "the e
+  estimate on a climb", where each part is isolated).  The coupled ODE is nonlinear (the
+  gap in R, the pressure in the gap's balance), so it is linearised, dX/dt = f(X_j) +
+  A_j (X - X_j) + B_j (q - q_j), about points X_j of a grid in flow (ratio 1.05) and held gap
+  (0.1 um; plant_response.held_gap_point: the gaps at that value, every faster mode relaxed,
+  f(X_j) the slow drift), the point chosen each step from the model's own e and gap, and
+  stepped exactly over the frame by the zero-order hold of (q - q_j, 1) (augmented matrix
+  exponential; models and steps cached: a climb visits a few tens of grid points).  On the
+  climb it matches the integrated nonlinear forms to < 0.1 % (tests).
+
 Assumptions and errors: the valves' differential motion (the control action) changes the
 total outlet resistance only to second order (it is antisymmetric about the bias) and is
 ignored; a pump's step quantisation and accuracy (+-0.35 %, thesis 4.5) and any mismatch of
@@ -123,13 +146,12 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
     E_MIN = 1.0                               # [1/s] the lowest linearisation point
     GAP_STEP = 0.1e-6                         # [m] between neighbouring linearisation gaps
 
-    def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float):
+    def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float, start_gap: float):
         from components.valve.plant_response import _Assembly
         from components.valve.valves import MembraneValve
 
         chip = _parameters(chip_parameters, "flow_model", _chip_class())
-        held = {k: v for k, v in (valve_parameters or {}).items() if k not in ("initial_command", "initial_p_gauge")}
-        valve = _parameters(held, "flow_model_valve", MembraneValve)
+        valve = _parameters(valve_parameters, "flow_model_valve", MembraneValve)
         self.asm = _Assembly(chip, valve, 0.0, 0.0, float(bias_command), True)
         self.chip = self.asm.chip
         self._k = self.chip.output_names().index("strain_rate")
@@ -137,6 +159,7 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         self.q = np.zeros(2)
         self._models: dict = {}
         self._X = None
+        self.start_gap = float(start_gap)
         self.value = 0.0
 
     def _e(self, X: np.ndarray) -> float:
@@ -196,9 +219,13 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         """Integrate the model to ``t`` under the flows commanded since the last call."""
         from components.valve.plant_response import operating_point
 
-        if self._X is None:                       # starts at the first commanded flows' balance
-            self.asm.q = (float(self.q[0]), float(self.q[1]))
-            self._X = operating_point(self.asm)
+        if self._X is None:     # as the device starts: the chip at rest, both valves at rest at start_gap
+            asm = self.asm
+            asm.q = (float(self.q[0]), float(self.q[1]))
+            self._X = operating_point(asm)                        # the coil currents at the bias
+            self._X[:asm.nc] = 0.0
+            for k in range(2):
+                self._X[asm.nc + k * asm.nv + 1:asm.nc + k * asm.nv + 3] = (asm.valves[k].p.gap_open - self.start_gap, 0.0)
             self.value = self._e(self._X)
         if t > self.t:
             m = self._model(self._index(self.value, self._X))
