@@ -137,7 +137,6 @@ class StrainRateEstimator:
         self.q = np.array([q_main, q_cell], float)
 
 
-
 class ValveChipStrainRateEstimator(StrainRateEstimator):
     """e_hat(t) from the commanded flows through the chip with its two membrane valves held at
     the bias command (the two-way valves' gaps and swept volume included), scheduled on e."""
