@@ -26,12 +26,16 @@ def _run(*overrides):
     return run_scenario(spec, raw, out_dir=None, progress=False, plots=False)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: with the two-way valve-fluid coupling the valves start at "
-                   "their bias and, while the pumps start from zero flow, the swept flows of the two slightly "
-                   "different valves set x_stagnation (imbalance over a near-zero through-flow); the step-doubling "
-                   "error control cannot meet the tolerance at t ~ 1e-5 s.  For the hybrid master (issue 14).")
-@pytest.mark.slow   # the gauss_seidel case takes ~5 min to fail under load (318 s on f7fd3ba, before issue 14 s7)
-@pytest.mark.parametrize("base", ["jacobi", "gauss_seidel"])
+_JACOBI_FAILS = pytest.mark.xfail(strict=True, reason=(
+    "issue 15: with the two-way valve-fluid coupling the valves start at their bias and, while the "
+    "pumps start from zero flow, the swept flows of the two slightly different valves set "
+    "x_stagnation (imbalance over a near-zero through-flow); the step-doubling error control on the "
+    "Jacobi base cannot meet the tolerance near the start.  The Gauss-Seidel base passes since the "
+    "tubing became its own component (session 8; the cause was not isolated)."))
+
+
+@pytest.mark.slow   # ~5 min per case under load
+@pytest.mark.parametrize("base", [pytest.param("jacobi", marks=_JACOBI_FAILS), "gauss_seidel"])
 def test_adaptive_master_runs_through_the_release_and_agrees_with_gauss_seidel(base):
     # whole master specs: the scenario's own (hybrid, method: Rodas) has options these masters do not take
     ad = _run("master={type: adaptive, step: 2 ms, tolerance: 1e-3, base: %s}" % base)
