@@ -75,6 +75,22 @@ def tube_compliance(inner_diameter: float, outer_diameter: float, length: float,
                                     youngs_modulus, poisson, ends)
 
 
+def _wall_compliance_and_resistance(p) -> tuple[float, float]:
+    """The tube's wall compliance (Lame) and Hagen-Poiseuille resistance from its parameters,
+    each checked (one-line ParameterError naming the key)."""
+    if int(p.n_segments) < 1:
+        raise ParameterError("n_segments", p.n_segments, "need at least one segment")
+    if not 0 < p.inner_diameter < p.outer_diameter:
+        raise ParameterError("inner_diameter", p.inner_diameter, "need 0 < inner < outer diameter")
+    if p.length <= 0:
+        raise ParameterError("length", p.length, "length must be positive")
+    try:
+        C_wall = tube_compliance(p.inner_diameter, p.outer_diameter, p.length, p.youngs_modulus, p.poisson, p.ends)
+    except ValueError as exc:
+        raise ParameterError("ends", p.ends, str(exc)) from None
+    return C_wall, tube_resistance(p.inner_diameter, p.length, p.viscosity)
+
+
 class Tubing(ContinuousComponent):
     """Elastic silicone tube with optional air bubble: R-C ladder, exact stepping."""
 
@@ -102,18 +118,7 @@ class Tubing(ContinuousComponent):
     def setup(self):
         p = self.p
         N = int(p.n_segments)
-        if N < 1:
-            raise ParameterError("n_segments", p.n_segments, "need at least one segment")
-        if not 0 < p.inner_diameter < p.outer_diameter:
-            raise ParameterError("inner_diameter", p.inner_diameter, "need 0 < inner < outer diameter")
-        if p.length <= 0:
-            raise ParameterError("length", p.length, "length must be positive")
-        try:
-            self.C_wall = tube_compliance(p.inner_diameter, p.outer_diameter, p.length,
-                                          p.youngs_modulus, p.poisson, p.ends)
-        except ValueError as exc:
-            raise ParameterError("ends", p.ends, str(exc)) from None
-        self.R = tube_resistance(p.inner_diameter, p.length, p.viscosity)
+        self.C_wall, self.R = _wall_compliance_and_resistance(p)
         C = np.full(N, self.C_wall / N)
         C[0] += hy.air_compliance(p.air_volume, p.p_atm) + p.extra_compliance
         self.C = C
@@ -198,18 +203,7 @@ class PiTubing(ContinuousComponent):
     def setup(self):
         p = self.p
         N = int(p.n_segments)
-        if N < 1:
-            raise ParameterError("n_segments", p.n_segments, "need at least one segment")
-        if not 0 < p.inner_diameter < p.outer_diameter:
-            raise ParameterError("inner_diameter", p.inner_diameter, "need 0 < inner < outer diameter")
-        if p.length <= 0:
-            raise ParameterError("length", p.length, "length must be positive")
-        try:
-            self.C_wall = tube_compliance(p.inner_diameter, p.outer_diameter, p.length,
-                                          p.youngs_modulus, p.poisson, p.ends)
-        except ValueError as exc:
-            raise ParameterError("ends", p.ends, str(exc)) from None
-        self.R = tube_resistance(p.inner_diameter, p.length, p.viscosity)
+        self.C_wall, self.R = _wall_compliance_and_resistance(p)
         C = np.full(N + 1, self.C_wall / N)
         C[0] = C[N] = self.C_wall / (2 * N)
         C[0] += hy.air_compliance(p.air_volume, p.p_atm) + p.syringe_compliance
