@@ -76,6 +76,7 @@ class Recorder:
         self._rows: list[np.ndarray] = []
         self._count = 0
         self._last = None
+        self._sunk = None          # the last instant handed to the sink
 
     def __call__(self, t: float) -> None:
         row = np.fromiter((c.y[i] for c, i in self._where), float, len(self._where))
@@ -85,12 +86,16 @@ class Recorder:
             self._rows.append(row)
             if self.sink is not None:
                 self.sink.append(t, row)
+                self._sunk = t
         self._count += 1
 
     def finish(self) -> None:
+        """Hand the sink the last instant reached if it does not have it (also after an
+        interruption between two of the lines above), so the file ends where ``arrays`` does."""
         last = self._last
-        if last is not None and self.sink is not None and (not self._times or self._times[-1] != last[0]):
+        if last is not None and self.sink is not None and self._sunk != last[0]:
             self.sink.append(*last)
+            self._sunk = last[0]
 
     def arrays(self) -> dict[str, np.ndarray]:
         """``{"time": t, "comp.var": values}``, always ending at the last instant reached."""

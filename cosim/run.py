@@ -172,13 +172,16 @@ def _simulate(spec, master, recorder, progress) -> tuple[bool, str | None, float
 
     try:
         master.run(spec.duration, on_step=on_step)
-        recorder.finish()
     except KeyboardInterrupt:
         complete, error = False, "interrupted by the user"
     except (ComponentError, ResultsWriteError) as exc:
         complete, error = False, str(exc)
     finally:
         bar.close()
+    try:
+        recorder.finish()        # after an interruption too: the file ends where the arrays do
+    except ResultsWriteError as exc:
+        complete, error = False, str(exc)
     return complete, error, time.perf_counter() - start
 
 
