@@ -143,10 +143,12 @@ STRETCHER = {
                                       "inject_time": "1 s", "capture_timeout": "8 s", "hold_time": "1 s",
                                       "max_position_error": "20 um",
                                       # e from the commanded flows through a copy of the chip model
-                                      # at the commissioned gap, never the true chip.strain_rate
+                                      # at the commissioned gap, never the true chip.strain_rate.
+                                      # The valve-chip model (flow_model_valve: the sized valve's
+                                      # parameters without initial_*) is exact on a climb but costs
+                                      # ~11 ms CPU per 60 fps frame today (ab_e_estimator.py): off
                                       "strain_rate_source": "model", "flow_model": dict(CHIP),
-                                      "flow_model_gap": "${valve_gap}",
-                                      "flow_model_valve": {k: v for k, v in SIZED_VALVE.items() if not k.startswith("initial_")}}},
+                                      "flow_model_gap": "${valve_gap}"}},
     },
     "connections": CONNECTIONS,
     "setup": ["components.device:check_consistency", "components.control.commissioning:commission"],

@@ -26,7 +26,8 @@ Two models, both "the commanded flows through the commissioned device":
 
 * :class:`StrainRateEstimator`: the chip alone, both gaps held at the commissioned bias gap
   (``flow_model_gap``).  Exact while the gaps stay there; it is not exact on a climb.
-* :class:`ValveChipStrainRateEstimator` (the device's, ``flow_model_valve``): the chip with
+* :class:`ValveChipStrainRateEstimator` (``flow_model_valve``; off in the device for now: it
+  costs ~11 ms CPU per 60 fps frame as the gaps drift into new grid cells): the chip with
   both two-way membrane valves at the bias command, starting as the device does (chip at
   rest, both tips at rest at the commissioned gap ``flow_model_gap``), common mode (delta = 0), the coupling of
   components.valve.plant_response: the chamber pressure p_ch loads each tip, m dv/dt =
