@@ -77,6 +77,14 @@ import numpy as np
 from scipy.linalg import expm, solve_discrete_are
 
 
+def delay_split(T: float, latency: float) -> tuple[int, float]:
+    """(m, d') with latency d = m T + d', 0 <= d' < T (d' below 1e-12 T taken as 0)."""
+    d = max(latency, 0.0)
+    m = int(math.floor(d / T + 1e-9))
+    dp = d - m * T
+    return m, (0.0 if dp < 1e-12 * T else dp)
+
+
 @dataclass(frozen=True)
 class PlantDesign:
     """The numbers the linearised loop depends on (SI).
@@ -110,12 +118,7 @@ class PlantDesign:
     @property
     def delay_split(self) -> tuple[int, float]:
         """(m, d') with d = m T + d', 0 <= d' < T."""
-        T, d = self.frame_period, max(self.latency, 0.0)
-        m = int(math.floor(d / T + 1e-9))
-        dp = d - m * T
-        if dp < 1e-12 * T:
-            dp = 0.0
-        return m, dp
+        return delay_split(self.frame_period, self.latency)
 
 
 def gain_schedule(rows, plant_gain: float):
@@ -342,16 +345,6 @@ def predictor_matrix(A: np.ndarray, B: np.ndarray, T: float, m: int, dp: float) 
         P[:, n + j - 1:n + j] = np.linalg.matrix_power(PhiT, j - 1) @ GamT
     P[:, n + m:n + m + 1] = Phi_m @ Gamd
     return P
-
-
-def predict_state(A: np.ndarray, B: np.ndarray, x: np.ndarray, segments) -> np.ndarray:
-    """x after the held input segments [(duration, u), ...] of dx/dt = A x + B u (exact)."""
-    x = np.asarray(x, float)
-    for dur, u in segments:
-        if dur > 0.0:
-            Phi, Gam = zoh(A, B, dur)
-            x = Phi @ x + Gam[:, 0] * u
-    return x
 
 
 def lqg_gain(design: PlantDesign, x_weight: float = 1.0 / (1e-6) ** 2,

@@ -56,7 +56,7 @@ import math
 import numpy as np
 from scipy.linalg import eigvals
 
-from components.control.design_plant import PlantDesign, delay_augmented, saddle_actuator_model
+from components.control.design_plant import PlantDesign, delay_augmented, delay_split, saddle_actuator_model
 from components.control.tuning import highest_holdable
 
 GAIN_RATIO_30 = 1.3 / 0.7        # +-30 % plant gain
@@ -65,9 +65,7 @@ GAIN_RATIO_30 = 1.3 / 0.7        # +-30 % plant gain
 def sampled_plant(A: np.ndarray, B: np.ndarray, T: float, latency: float):
     """(F, Gu, H) of delta_k -> y_k = x(t_k - latency) for dx/dt = A x + B delta (x the first
     state), delta held over each frame: the delay-augmented model of design_plant."""
-    m = int(math.floor(latency / T + 1e-9))
-    dp = latency - m * T
-    F, Gu = delay_augmented(A, B, T, m, dp if dp > 1e-12 * T else 0.0)
+    F, Gu = delay_augmented(A, B, T, *delay_split(T, latency))
     H = np.zeros((1, F.shape[0]))
     H[0, 0] = 1.0
     return F, Gu, H

@@ -60,13 +60,9 @@ from cosim.component import ParameterError
 from cosim.units import UnitError, parse_quantity
 
 
-def _chip_class():
-    from components.fluidics.chip import ChipNetwork
-    return ChipNetwork
-
-
 def _parameters(params: dict, where: str, cls) -> dict:
-    """``cls``'s parameters in SI (scenario strings like '100 um' parsed with its units)."""
+    """``cls``'s parameters in SI: scenario strings like '100 um' parsed with its units, numbers
+    taken as SI (cosim.scenario.parse_parameters would refuse a bare number)."""
     units = {v.name: v.unit for v in cls.variables if v.causality.name == "PARAMETER"}
     out = {}
     for key, value in (params or {}).items():
@@ -147,10 +143,11 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
     GAP_STEP = 0.1e-6                         # [m] between neighbouring linearisation gaps
 
     def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float, start_gap: float):
+        from components.fluidics.chip import ChipNetwork
         from components.valve.plant_response import _Assembly
         from components.valve.valves import MembraneValve
 
-        chip = _parameters(chip_parameters, "flow_model", _chip_class())
+        chip = _parameters(chip_parameters, "flow_model", ChipNetwork)
         valve = _parameters(valve_parameters, "flow_model_valve", MembraneValve)
         self.asm = _Assembly(chip, valve, 0.0, 0.0, float(bias_command), True)
         self.chip = self.asm.chip

@@ -104,14 +104,11 @@ class LinearKalman:
     MODAL_COND_MAX = 1e6
 
     def __init__(self, A, B, Qc, H, R, x0, P0):
-        self.set_model(A, B, Qc)
+        self.use_model(DiscreteModel(A, B, Qc))
         self.H = np.atleast_2d(np.asarray(H, float))
         self.R = np.atleast_2d(np.asarray(R, float))
         self.x = np.asarray(x0, float).copy()
         self.P = np.asarray(P0, float).copy()
-
-    def set_model(self, A, B, Qc):
-        self.use_model(DiscreteModel(A, B, Qc))
 
     def use_model(self, model: "DiscreteModel"):
         """Switch to ``model``, keeping the discretisations it already holds."""

@@ -75,6 +75,18 @@ def tube_compliance(inner_diameter: float, outer_diameter: float, length: float,
                                     youngs_modulus, poisson, ends)
 
 
+# the tube's wall, bore and liquid: the parameters both tube models share
+TUBE_WALL = (
+    parameter("inner_diameter", "m", 1e-3, "tube bore (thesis 4.5: 1 mm)", min=0.0, max=0.02),
+    parameter("outer_diameter", "m", 4e-3, "tube outside diameter (4.5: 4 mm)", min=0.0, max=0.05),
+    parameter("length", "m", 0.1, "tube length (app. G estimate: 100 mm)", min=0.0, max=10.0),
+    parameter("youngs_modulus", "Pa", 1.5e6, "silicone rubber, 1-3 MPa", min=1.0, max=1e12),
+    parameter("poisson", "1", 0.49, "Poisson ratio", min=0.0, max=0.4999),
+    parameter("ends", "", "plane_strain", "plane_strain|plane_stress", type="string"),
+    parameter("viscosity", "Pa*s", hy.WATER_VISCOSITY, "liquid viscosity", min=1e-4, max=10.0),
+)
+
+
 def _wall_compliance_and_resistance(p) -> tuple[float, float]:
     """The tube's wall compliance (Lame) and Hagen-Poiseuille resistance from its parameters,
     each checked (one-line ParameterError naming the key)."""
@@ -95,13 +107,7 @@ class Tubing(ContinuousComponent):
     """Elastic silicone tube with optional air bubble: R-C ladder, exact stepping."""
 
     variables = (
-        parameter("inner_diameter", "m", 1e-3, "tube bore (thesis 4.5: 1 mm)", min=0.0, max=0.02),
-        parameter("outer_diameter", "m", 4e-3, "tube outside diameter (4.5: 4 mm)", min=0.0, max=0.05),
-        parameter("length", "m", 0.1, "tube length (app. G estimate: 100 mm)", min=0.0, max=10.0),
-        parameter("youngs_modulus", "Pa", 1.5e6, "silicone rubber, 1-3 MPa", min=1.0, max=1e12),
-        parameter("poisson", "1", 0.49, "Poisson ratio", min=0.0, max=0.4999),
-        parameter("ends", "", "plane_strain", "plane_strain|plane_stress", type="string"),
-        parameter("viscosity", "Pa*s", hy.WATER_VISCOSITY, "liquid viscosity", min=1e-4, max=10.0),
+        *TUBE_WALL,
         parameter("air_volume", "m^3", 0.0, "trapped air at the upstream end", min=0.0, max=1e-4),
         parameter("p_atm", "Pa", hy.P_ATM, "atmospheric pressure", min=1.0, max=1e6),
         parameter("extra_compliance", "m^3/Pa", 0.0, "e.g. syringe compliance, at the upstream node", min=0.0, max=1e-9),
@@ -178,13 +184,7 @@ class PiTubing(ContinuousComponent):
     ends flow-fed, pressures as states (module doc): the main job's tubing."""
 
     variables = (
-        parameter("inner_diameter", "m", 1e-3, "tube bore (thesis 4.5: 1 mm)", min=0.0, max=0.02),
-        parameter("outer_diameter", "m", 4e-3, "tube outside diameter (4.5: 4 mm)", min=0.0, max=0.05),
-        parameter("length", "m", 0.1, "tube length (app. G estimate: 100 mm)", min=0.0, max=10.0),
-        parameter("youngs_modulus", "Pa", 1.5e6, "silicone rubber, 1-3 MPa", min=1.0, max=1e12),
-        parameter("poisson", "1", 0.49, "Poisson ratio", min=0.0, max=0.4999),
-        parameter("ends", "", "plane_strain", "plane_strain|plane_stress", type="string"),
-        parameter("viscosity", "Pa*s", hy.WATER_VISCOSITY, "liquid viscosity", min=1e-4, max=10.0),
+        *TUBE_WALL,
         parameter("syringe_compliance", "m^3/Pa", 8e-14, "syringe barrel (and plunger) at the pump end "
                   "(10 mL plastic, thin-wall estimate; see ChipNetwork)", min=0.0, max=1e-9),
         parameter("air_volume", "m^3", 0.0, "trapped air at the pump end (isothermal V / p_atm)", min=0.0, max=1e-4),
@@ -222,18 +222,19 @@ class PiTubing(ContinuousComponent):
         self.x = np.zeros(N + 3)
 
     def node_compliances(self, u) -> np.ndarray:
+        return self._with_extra(extra(u[2]))
+
+    def _with_extra(self, c_extra: float) -> np.ndarray:
         C = self.C.copy()
-        C[0] += extra(u[2])
+        C[0] += c_extra
         return C
 
     def stepper(self, c_extra: float = 0.0) -> hy.RCStepper:
         """The exact modal stepper for a held extra compliance (cached per value)."""
         s = self._steppers.get(c_extra)
         if s is None:
-            C = self.C.copy()
-            C[0] += c_extra
             Hu = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-            s = hy.RCStepper(C, self.G, self.K, np.zeros((2, self.N + 1)), Hu)
+            s = hy.RCStepper(self._with_extra(c_extra), self.G, self.K, np.zeros((2, self.N + 1)), Hu)
             if len(self._steppers) > 16:
                 self._steppers.clear()
             self._steppers[c_extra] = s
