@@ -226,7 +226,9 @@ class Component(ABC):
         return float(self.y[self.output_names().index(name)])
 
     def next_event_time(self, t: float) -> float | None:
-        """The next scheduled event strictly after ``t`` (sample instants by default)."""
+        """The next scheduled event strictly after ``t`` (sample instants by default).  A schedule:
+        for every t' between t and the answer it gives the same answer until the component is
+        stepped or its state set (the hybrid master keeps it in a table until then)."""
         if not self.sample_period:
             return None
         k = math.floor(t / self.sample_period + 1e-9) + 1
@@ -321,7 +323,8 @@ class ContinuousComponent(Component):
 
     def time_event(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The state after the block's time event at ``t`` (this component's or another's): re-set
-        what is due at t, leave the rest; x unchanged by default."""
+        what is due at t, leave the rest; x unchanged by default.  What it changes besides x
+        must show in ``discrete_state`` (the block is reloaded only when one of them changed)."""
         return x
 
     def state_event(self, t: float, x: np.ndarray, u: np.ndarray, which: np.ndarray) -> np.ndarray:

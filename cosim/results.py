@@ -64,11 +64,8 @@ class Recorder:
     def __init__(self, system: System, refs: list[str], every: int = 1, sink=None):
         self.refs = list(refs)
         self.every, self.sink = every, sink
-        self._where = []
-        for ref in self.refs:
-            comp, var = ref.split(".", 1)
-            c = system.components[comp]
-            self._where.append((c, c.output_names().index(var)))
+        self.system = system
+        self._index = np.array([system.output_index(*ref.split(".", 1)) for ref in self.refs], dtype=int)
         declared = {ref: system.components[ref.split(".")[0]].variable(ref.split(".", 1)[1]) for ref in self.refs}
         self.units = {ref: v.unit for ref, v in declared.items()}
         self.types = {ref: v.type for ref, v in declared.items()}
@@ -79,7 +76,7 @@ class Recorder:
         self._sunk = None          # the last instant handed to the sink
 
     def __call__(self, t: float) -> None:
-        row = np.fromiter((c.y[i] for c, i in self._where), float, len(self._where))
+        row = self.system.output_vector()[self._index]
         self._last = (t, row)
         if self._count % self.every == 0:
             self._times.append(t)

@@ -127,9 +127,12 @@ class System:
         self.propagation_groups = [(g, len(g) > 1 or g[0] in in_loop) for g in self._propagation_groups()]
         self._refresh_plan = [(g, loop) for g, loop in self.propagation_groups
                               if loop or self.components[g[0]]._feedthrough]
+        self._comp_list = list(self.components.values())
+        sizes = [len(c.output_names()) for c in self._comp_list]
+        self._y_offset = dict(zip(self.components, np.cumsum([0] + sizes[:-1]).tolist()))
+        self._Y = np.zeros(sum(sizes))
         self.coupling_refs = sorted({(c.source_component, c.source.split(".", 1)[1]) for c in self.connections})
-        self._coupling_where = [(self.components[c], self.components[c].output_names().index(v))
-                                for c, v in self.coupling_refs]
+        self._coupling_index = np.array([self.output_index(c, v) for c, v in self.coupling_refs], dtype=int)
 
     # ---- construction -------------------------------------------------------------
     def _resolve_links(self):
@@ -200,9 +203,19 @@ class System:
             u[i] = src.y[o] * f
         return u
 
+    def output_index(self, name: str, var: str) -> int:
+        """Where output ``var`` of component ``name`` is in :meth:`output_vector`."""
+        return self._y_offset[name] + self.components[name].output_names().index(var)
+
+    def output_vector(self) -> np.ndarray:
+        """Every component's outputs in one preallocated buffer (component order; overwritten by
+        the next call): one copy per event for the finite check, the oscillation watch and the
+        recorder, each of which takes its entries by one fancy index."""
+        return np.concatenate([c.y for c in self._comp_list], out=self._Y)
+
     def coupling_values(self) -> np.ndarray:
         """The current values of every connected output, in the order of ``coupling_refs``."""
-        return np.fromiter((c.y[i] for c, i in self._coupling_where), float, len(self._coupling_where))
+        return self.output_vector()[self._coupling_index]
 
     def links(self, name: str) -> list[tuple[int, Component, int, float]]:
         """(input index, source component, source output index, unit factor) per connected input."""
@@ -284,7 +297,10 @@ class System:
 
     def check_finite(self, t: float) -> None:
         """Raise, naming the component and variable, when an output is NaN or infinite (one sum
-        per component: NaN and inf propagate into it; an overflowing sum is checked in detail)."""
+        over every output: NaN and inf propagate into it; a non-finite sum, also one that
+        overflows, is checked component by component)."""
+        if math.isfinite(self.output_vector().sum()):
+            return
         for name, comp in self.components.items():
             if not math.isfinite(comp.y.sum()) and not np.all(np.isfinite(comp.y)):
                 bad = comp.output_names()[int(np.argmin(np.isfinite(comp.y)))]

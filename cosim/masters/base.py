@@ -54,6 +54,7 @@ class OscillationWatch:
         self._diff = np.zeros(n)
         self._count = np.zeros(n, dtype=int)
         self._start = np.zeros(n)
+        self._counting = False      # some count is nonzero
 
     def check(self, t: float) -> None:
         if not self.refs:
@@ -61,17 +62,22 @@ class OscillationWatch:
         y = self.system.coupling_values()
         if self._last is not None:
             d = y - self._last
-            flips = (np.sign(d) == -np.sign(self._diff)) & (d != 0) & (np.abs(d) > np.abs(self._diff))
-            self._start = np.where(flips & (self._count == 0), np.abs(self._diff), self._start)
-            self._count = np.where(flips, self._count + 1, 0)
-            bad = (self._count >= self.window) & (np.abs(d) > self.growth * self._start)
-            if bad.any():
-                k = int(np.argmax(bad))
-                comp, var = self.refs[k]
-                raise ComponentError(comp, f"numerical instability at t = {t:.6g} s: the output oscillates "
-                                     f"with growing amplitude at every macro step ({self._count[k]} steps, "
-                                     f"x{abs(d[k]) / max(self._start[k], 1e-300):.3g}); reduce the step or "
-                                     "use a master that iterates the coupling", var)
+            # a flip: the increment changes sign (both nonzero) and grows, as np.sign(d) == -np.sign(diff)
+            flips = (np.abs(d) > np.abs(self._diff)) & (self._diff != 0) & (np.signbit(d) != np.signbit(self._diff))
+            if flips.any():
+                self._start = np.where(flips & (self._count == 0), np.abs(self._diff), self._start)
+                self._count = np.where(flips, self._count + 1, 0)
+                bad = (self._count >= self.window) & (np.abs(d) > self.growth * self._start)
+                if bad.any():
+                    k = int(np.argmax(bad))
+                    comp, var = self.refs[k]
+                    raise ComponentError(comp, f"numerical instability at t = {t:.6g} s: the output oscillates "
+                                         f"with growing amplitude at every macro step ({self._count[k]} steps, "
+                                         f"x{abs(d[k]) / max(self._start[k], 1e-300):.3g}); reduce the step or "
+                                         "use a master that iterates the coupling", var)
+            elif self._counting:
+                self._count[:] = 0
+            self._counting = bool(flips.any())
             self._diff = d
         self._last = y
 

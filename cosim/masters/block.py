@@ -50,6 +50,10 @@ class ContinuousBlock:
         self.nfev = 0
         self.njev = 0
         self._build_maps()
+        self._outside_links = [(k, i, src, o, f) for k, links in enumerate(self._links)
+                               for i, src, o, f in links if id(src) not in self._ids]
+        self._modal = [c for c in self.comps if len(c.discrete_state())]
+        self.loads = 0          # counts ``load``: what is computed from the loaded block is valid for one count
         self.compiled = None
         n_z = [len(c.event_indicators(c.t, c.x, c.u)) for c in self.comps]
         self.has_indicators = sum(n_z) > 0
@@ -104,10 +108,14 @@ class ContinuousBlock:
                 u[i] = v
         return u
 
-    def load(self, t: float, X: np.ndarray) -> None:
-        """Set states to X and make every block output and input consistent at t."""
+    def load(self, t: float, X: np.ndarray, outside: bool = True) -> None:
+        """Set states to X and make every block output and input consistent at t; ``outside``
+        False: the compiled block keeps the outside inputs of the last load (the end of a solver
+        interval, over which they are held)."""
+        self.loads += 1
         if self.compiled is not None:
-            self.compiled.set_outside()
+            if outside:
+                self.compiled.set_outside()
             self.compiled.load(t, X)
             return
         for comp, sl in zip(self.comps, self.slices):
@@ -141,9 +149,9 @@ class ContinuousBlock:
 
     def outside_inputs(self) -> np.ndarray:
         """The block inputs that come from outside the block (a change is a discontinuity)."""
-        vals = [self.latched.get((k, i), src.y[o] * f) for k, links in enumerate(self._links)
-                for i, src, o, f in links if id(src) not in self._ids]
-        return np.array(vals, float)
+        latched = self.latched
+        return np.array([latched[(k, i)] if (k, i) in latched else src.y[o] * f
+                         for k, i, src, o, f in self._outside_links], float)
 
     def indicators(self, t: float, X: np.ndarray) -> np.ndarray:
         """The state-event indicators at (t, X).  Compiled: from the block's inputs at (t, X)
@@ -160,9 +168,10 @@ class ContinuousBlock:
         z = [c.event_indicators(t, c.x, c.u) for c in self.comps]
         return np.concatenate(z) if z else np.zeros(0)
 
-    def apply_time_events(self, t: float, X: np.ndarray) -> np.ndarray:
-        """The states after a time event at t (each component's ``time_event``)."""
-        return self._reinitialise(t, X, lambda k, c: c.time_event(t, c.x.copy(), c.u))
+    def apply_time_events(self, t: float, X: np.ndarray, loaded: bool = False) -> np.ndarray:
+        """The states after a time event at t (each component's ``time_event``); ``loaded``:
+        the block is already loaded at (t, X) with the current outside inputs."""
+        return self._reinitialise(t, X, lambda k, c: c.time_event(t, c.x.copy(), c.u), loaded)
 
     def apply_state_events(self, t: float, X: np.ndarray, which: np.ndarray) -> np.ndarray:
         """The states after the state events ``which`` (indicators) at t (``state_event`` of
@@ -172,16 +181,23 @@ class ContinuousBlock:
             return c.state_event(t, c.x.copy(), c.u, w) if w.any() else None
         return self._reinitialise(t, X, reset)
 
-    def _reinitialise(self, t, X, new_state):
+    def _reinitialise(self, t, X, new_state, loaded=False):
         """X with each component's slice replaced by ``new_state(k, comp)`` (None: unchanged),
-        the block loaded at (t, X) first."""
-        self.load(t, X)
-        X = X.copy()
+        the block loaded at (t, X) first (unless ``loaded``) and left loaded at (t, new X).  The
+        reload is skipped when no state and no mode (``discrete_state``) changed: an event
+        changes nothing else a component's outputs and derivatives see (``time_event``)."""
+        if not loaded:
+            self.load(t, X)
+        modes = [np.array(c.discrete_state(), float) for c in self._modal]
+        X_new = X.copy()
         for k, (comp, sl) in enumerate(zip(self.comps, self.slices)):
             x = new_state(k, comp)
             if x is not None:
-                X[sl] = x
-        return X
+                X_new[sl] = x
+        if not np.array_equal(X_new, X) or any(not np.array_equal(m, c.discrete_state())
+                                                 for m, c in zip(modes, self._modal)):
+            self.load(t, X_new)
+        return X_new
 
     # ---- Jacobian ------------------------------------------------------------------------
     def _build_maps(self):

@@ -204,6 +204,11 @@ class HybridMaster(Master):
         self.solver_steps = 0
         self.restarts = 0
         self.samples = {n: 0 for n in disc}
+        comps = system.components
+        # outside the block, the components whose next event is kept in a table (``_next``) until
+        # they are stepped; those with direct feedthrough take inputs at every refresh: asked every time
+        self._tabled = [n for n in disc + cosim if not comps[n]._feedthrough]
+        self._asked = [n for n in disc + cosim if comps[n]._feedthrough]
 
     # ---- set-up ------------------------------------------------------------------------------
     def initialize(self, t0=0.0):
@@ -216,6 +221,8 @@ class HybridMaster(Master):
         self._outside = None
         self._h_comm = self.h
         self._last_inputs = {}
+        self._next = {}
+        self._bound_at = None
         self.block.latch(t0, every=True)
         self.block.load(t0, self._X)
         self._events(t0)
@@ -223,13 +230,17 @@ class HybridMaster(Master):
 
     # ---- the solver ----------------------------------------------------------------------------
     def _bound(self, t):
-        """The next time event of a block component (a discontinuity of F), or infinity."""
-        te = np.inf
-        for comp in self.block.comps:
-            e = comp.next_event_time(t)
-            if e is not None and t < e < te:
-                te = e
-        return te
+        """The next time event of a block component (a discontinuity of F), or infinity; once
+        per t and block load (a pulse pump's next micro-step is computed from its state)."""
+        key = (t, self.block.loads)
+        if self._bound_at != key:
+            te = np.inf
+            for comp in self.block.comps:
+                e = comp.next_event_time(t)
+                if e is not None and t < e < te:
+                    te = e
+            self._bound_at, self._bound_te = key, te
+        return self._bound_te
 
     def _start(self, t, X, t_bound, keep_step=True):
         self._scale = np.maximum(self._scale, np.abs(X))
@@ -336,11 +347,10 @@ class HybridMaster(Master):
             if self._pending is None:
                 self._z = self._z_next
         self._X = s.y.copy()
-        self.block.load(s.t, self._X)
+        self.block.load(s.t, self._X, outside=False)   # held over the interval: as the solver saw them
         self._z_t = s.t
         if s.t >= self._block_event:      # a block time event: F is discontinuous there, states may be re-set
-            self._X = self.block.apply_time_events(s.t, self._X)
-            self.block.load(s.t, self._X)
+            self._X = self.block.apply_time_events(s.t, self._X, loaded=True)
             self._solver = None
         if self._cvodes is not None:      # the interval with the state event is done: CVODES again
             self._solver = None
@@ -372,8 +382,11 @@ class HybridMaster(Master):
 
     # ---- discrete and co-simulation components -------------------------------------------------
     def _due(self, name, t):
-        comp = self.system.components[name]
-        te = comp.next_event_time(comp.t)
+        """Whether ``name`` has an event at t (its next event from the table when propose put it there)."""
+        te = self._next.get(name, t)
+        if te is not None and te <= t:      # not in the table, or passed: ask
+            comp = self.system.components[name]
+            te = comp.next_event_time(comp.t)
         return te is not None and te <= t + 1e-12 * max(1.0, abs(t))
 
     def _events(self, t):
@@ -385,6 +398,7 @@ class HybridMaster(Master):
             if not (first or self._due(name, t)):
                 continue
             u = self.system.gather_inputs(name)
+            self._next.pop(name, None)
             if comp.idle_if_inputs_unchanged and not first and np.array_equal(u, self._last_inputs[name]):
                 comp.t = t + self.event_delta
                 continue
@@ -408,8 +422,8 @@ class HybridMaster(Master):
             self._solver, self._pending = None, None
         self._outside = u
         if changed:        # else the block is as _integrate (or a rollback) loaded it at t
-            self._X = self.block.apply_time_events(t, self._X)
             self.block.load(t, self._X)
+            self._X = self.block.apply_time_events(t, self._X, loaded=True)
         self._refresh()
 
     def _cosim_step(self, t, h, before):
@@ -420,6 +434,7 @@ class HybridMaster(Master):
             u0 = before.get(name, u1)
             comp.set_input_vector(u0, (u1 - u0) / h)
             status = comp.do_step(t, h)
+            self._next.pop(name, None)
             self.stats.component_steps[name] += 1
             if status > Status.WARNING:
                 return name, status
@@ -428,8 +443,23 @@ class HybridMaster(Master):
 
     # ---- the step ------------------------------------------------------------------------------
     def propose(self, t, t_end):
+        """The step to the next event: ``step``, a DAC latch, a block time event (``_bound``),
+        the next event of a component outside the block (from the table, asked again once it
+        has passed or the component was stepped)."""
         h = min(self.h, self._h_comm, t_end - t, self.block.next_latch(t) - t)
-        for comp in self.system.components.values():
+        te = self._bound(t) if self.block.comps else np.inf
+        if te < t + h:
+            h = te - t
+        comps, table = self.system.components, self._next
+        for name in self._tabled:
+            te = table.get(name, t)
+            if te is not None and te <= t:
+                comp = comps[name]
+                te = table[name] = comp.next_event_time(max(comp.t, t))
+            if te is not None and t < te < t + h:
+                h = te - t
+        for name in self._asked:
+            comp = comps[name]
             te = comp.next_event_time(max(comp.t, t))
             if te is not None and t < te < t + h:
                 h = te - t
@@ -454,6 +484,7 @@ class HybridMaster(Master):
             for n, st in states.items():
                 comps[n].set_state(st)
             self._X, self._solver, self._pending = X.copy(), None, None   # restart: the solver has moved on
+            self._next.clear()
             self.block.load(t, self._X)
             self.stats.rejected_steps += 1
             self.stats.rollbacks += 1

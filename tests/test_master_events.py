@@ -1,0 +1,218 @@
+"""The framework around the hybrid master's event loop (issue 14, framework cost per event):
+the next-event table, time events that reload the block only when something changed, the
+output buffer behind the finite check, the oscillation watch and the recorder."""
+import math
+
+import numpy as np
+import pytest
+
+from cosim.component import ComponentError, ContinuousComponent, DiscreteComponent
+from cosim.masters import MASTERS
+from cosim.masters.base import OscillationWatch
+from cosim.masters.block import ContinuousBlock
+from cosim.results import Recorder
+from cosim.system import Connection, System
+from cosim.variables import input, output, parameter
+
+
+class Ramp(ContinuousComponent):
+    """dx/dt = u, y = x; reset to 0 at ``t_reset`` (a time event of the block)."""
+
+    states = ("x",)
+    variables = (parameter("t_reset", "s", 0.05, "reset instant", min=0.0, max=10.0), input("u", "V", 1.0, "rate"),
+                 output("y", "V", 0.0, "state"))
+
+    def setup(self):
+        super().setup()
+        self.asked = 0
+
+    def derivatives(self, t, x, u):
+        return np.array([u[0]])
+
+    def outputs(self, t, x, u):
+        return np.array([x[0]])
+
+    def next_event_time(self, t):
+        return self.p.t_reset if t < self.p.t_reset else None
+
+    def time_event(self, t, x, u):
+        if abs(t - self.p.t_reset) < 1e-12:
+            x[0] = 0.0
+        return x
+
+
+class Scheduled(DiscreteComponent):
+    """Samples at listed instants only; counts its samples and how often it is asked for its next event."""
+
+    variables = (input("u", "V", 0.0, "input"), output("y", "V", 0.0, "last sample"))
+    TIMES = (0.013, 0.0371, 0.05, 0.0888)
+
+    def setup(self):
+        self.sample_period = 0.0
+        self.sampled, self.asked = [], 0
+
+    def next_event_time(self, t):
+        self.asked += 1
+        later = [s for s in self.TIMES if s > t + 1e-12]
+        return later[0] if later else None
+
+    def _do_step(self, t, dt):
+        for s in self.TIMES:
+            if t - 1e-12 <= s < t + dt:
+                self.sample(t + dt, self.u)
+
+    def sample(self, t_k, u):
+        self.sampled.append(t_k)
+        self.y[0] = u[0]
+
+
+class Every(DiscreteComponent):
+    """A 1 ms sampler: the master steps at every millisecond."""
+
+    variables = (input("u", "V", 0.0, "input"), output("y", "V", 0.0, "held"))
+
+    def setup(self):
+        self.sample_period = 1e-3
+
+    def sample(self, t_k, u):
+        self.y[0] = u[0]
+
+
+def ramp_system():
+    comps = {"ramp": Ramp("ramp"), "sched": Scheduled("sched"), "every": Every("every")}
+    return System(comps, [Connection("ramp.y", "sched.u"), Connection("ramp.y", "every.u")])
+
+
+def test_a_component_outside_the_block_is_asked_for_its_next_event_only_after_it_was_stepped():
+    """100 master steps (the 1 ms sampler), 4 scheduled events: each stepped exactly at its
+    instant, and asked about twice per own event (propose after the step, and once at the
+    start), not at every master step."""
+    system = ramp_system()
+    m = MASTERS["hybrid"](system, 1e-2, tolerance=1e-8)
+    m.run(0.1)
+    sched = system.components["sched"]
+    assert m.stats.steps >= 100
+    assert np.allclose(sched.sampled, np.array(Scheduled.TIMES) + m.event_delta, atol=1e-12)
+    assert m.stats.component_steps["sched"] == 1 + len(Scheduled.TIMES)   # the initial event and the four
+    assert sched.asked <= 2 * (len(Scheduled.TIMES) + 2)
+
+
+def test_a_block_time_event_resets_the_state_and_leaves_the_outputs_consistent():
+    """y = t before the reset at 50 ms, t - 50 ms after it (u = 1): exact for the solver; the
+    recorded output right after the event is the reset state, and the samplers saw it."""
+    system = ramp_system()
+    rec = Recorder(system, ["ramp.y", "every.y"])
+    m = MASTERS["hybrid"](system, 1e-2, tolerance=1e-8)
+    m.run(0.1, on_step=rec)
+    a = rec.arrays()
+    t, y = a["time"], a["ramp.y"]
+    expected = np.where(t < 0.05 - 1e-12, t, t - 0.05)
+    assert np.max(np.abs(y - expected)) < 1e-9
+    k = int(np.argmin(np.abs(t - 0.05)))
+    assert y[k] == pytest.approx(0.0, abs=1e-12)
+    assert a["every.y"][k + 1] == pytest.approx(t[k + 1] - 0.05, abs=1e-9)
+
+
+def test_time_events_reload_the_block_only_when_a_state_changed():
+    system = ramp_system()
+    ramp = system.components["ramp"]
+    block = ContinuousBlock(system, ["ramp"])
+    X = np.array([0.3])
+    block.load(0.02, X)
+    n = block.loads
+    assert np.array_equal(block.apply_time_events(0.02, X, loaded=True), X)   # nothing due at 20 ms
+    assert block.loads == n
+    X_new = block.apply_time_events(0.05, X)                                   # the reset is due
+    assert X_new[0] == 0.0 and ramp.y[0] == 0.0 and ramp.x[0] == 0.0           # reloaded: consistent
+    assert block.loads == n + 2                                                # the load asked for, the reload
+
+
+class Pair(DiscreteComponent):
+    variables = (output("a", "V", 0.0, "first"), output("b", "V", 0.0, "second"))
+
+    def setup(self):
+        self.sample_period = 1.0
+
+    def sample(self, t_k, u):
+        pass
+
+
+def test_the_output_vector_holds_every_output_where_output_index_says():
+    comps = {"p": Pair("p"), "q": Pair("q")}
+    system = System(comps, [])
+    comps["p"].y[:] = [1.0, 2.0]
+    comps["q"].y[:] = [3.0, 4.0]
+    Y = system.output_vector()
+    for name, var, value in (("p", "a", 1.0), ("p", "b", 2.0), ("q", "a", 3.0), ("q", "b", 4.0)):
+        assert Y[system.output_index(name, var)] == value
+    comps["q"].y = np.array([5.0, 6.0])      # a component may rebind y (set_state)
+    assert system.output_vector()[system.output_index("q", "b")] == 6.0
+    rec = Recorder(system, ["q.b", "p.a"])
+    rec(0.0)
+    assert list(rec.arrays()["q.b"]) == [6.0] and list(rec.arrays()["p.a"]) == [1.0]
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered", "ignore:invalid value encountered")
+def test_finite_check_passes_finite_outputs_whose_sum_overflows_and_names_an_infinite_one():
+    comps = {"p": Pair("p"), "q": Pair("q")}
+    system = System(comps, [])
+    comps["p"].y[:] = [1e308, 1e308]
+    comps["q"].y[:] = [1e308, 0.0]
+    assert not math.isfinite(system.output_vector().sum())
+    system.check_finite(1.0)
+    comps["q"].y[1] = -np.inf
+    with pytest.raises(ComponentError, match=r"q\.b: output is not finite"):
+        system.check_finite(1.0)
+
+
+class _Scripted:
+    """A stand-in System whose coupling values follow a script."""
+
+    def __init__(self, rows):
+        self.coupling_refs = [("c", f"y{i}") for i in range(rows.shape[1])]
+        self.rows, self.k = rows, 0
+
+    def coupling_values(self):
+        self.k += 1
+        return self.rows[self.k - 1].copy()
+
+
+def reference_counts(rows):
+    """The flip counts by the sign rule (np.sign(d) == -np.sign(d_prev), d != 0, |d| > |d_prev|)."""
+    diff, count, out = np.zeros(rows.shape[1]), np.zeros(rows.shape[1], int), []
+    for a, b in zip(rows[:-1], rows[1:]):
+        d = b - a
+        flips = (np.sign(d) == -np.sign(diff)) & (d != 0) & (np.abs(d) > np.abs(diff))
+        count = np.where(flips, count + 1, 0)
+        diff = d
+        out.append(count.copy())
+    return out
+
+
+def test_the_oscillation_watch_counts_flips_as_the_sign_rule_does():
+    rng = np.random.default_rng(3)
+    rows = rng.choice([-2.0, -1.0, 0.0, 0.0, 1.0, 3.0], size=(400, 6)).cumsum(axis=0)
+    rows[50:60, 2] = np.nan
+    rows[100:140, 4] = 7.0 * (-1.5) ** np.arange(40)       # a growing period-2 oscillation, stopped in time
+    watch = OscillationWatch(_Scripted(rows), window=10 ** 6)
+    counts = []
+    for k in range(len(rows)):
+        watch.check(float(k))
+        if k:
+            counts.append(watch._count.copy())
+    assert max(c.max() for c in counts) >= 30
+    for got, want in zip(counts, reference_counts(rows)):
+        assert np.array_equal(got, want)
+
+
+def test_the_oscillation_watch_stops_a_growing_period_two_oscillation_and_not_a_decaying_one():
+    n = np.arange(60)
+    growing = np.c_[np.ones(60), (-1.4) ** n]
+    with pytest.raises(ComponentError, match="oscillates with growing amplitude"):
+        watch = OscillationWatch(_Scripted(growing))
+        for k in n:
+            watch.check(float(k))
+    decaying = np.c_[np.ones(60), (-0.7) ** n]
+    watch = OscillationWatch(_Scripted(decaying))
+    for k in n:
+        watch.check(float(k))
