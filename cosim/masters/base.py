@@ -52,6 +52,7 @@ class OscillationWatch:
         n = len(self.refs)
         self._last = None
         self._diff = np.zeros(n)
+        self._abs_diff, self._neg_sign = np.zeros(n), np.zeros(n)
         self._count = np.zeros(n, dtype=int)
         self._start = np.zeros(n)
         self._counting = False      # some count is nonzero
@@ -62,8 +63,9 @@ class OscillationWatch:
         y = self.system.coupling_values()
         if self._last is not None:
             d = y - self._last
-            # a flip: the increment changes sign (both nonzero) and grows, as np.sign(d) == -np.sign(diff)
-            flips = (np.abs(d) > np.abs(self._diff)) & (self._diff != 0) & (np.signbit(d) != np.signbit(self._diff))
+            abs_d, sign_d = np.abs(d), np.sign(d)
+            # a flip: the increment changes sign and grows (d != 0 follows from |d| > |diff|)
+            flips = (sign_d == self._neg_sign) & (abs_d > self._abs_diff)
             if flips.any():
                 self._start = np.where(flips & (self._count == 0), np.abs(self._diff), self._start)
                 self._count = np.where(flips, self._count + 1, 0)
@@ -78,7 +80,7 @@ class OscillationWatch:
             elif self._counting:
                 self._count[:] = 0
             self._counting = bool(flips.any())
-            self._diff = d
+            self._diff, self._abs_diff, self._neg_sign = d, abs_d, -sign_d
         self._last = y
 
 

@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..component import ContinuousComponent
+
 
 class ContinuousBlock:
     """The stacked ODE of the continuous components ``names`` of ``system``."""
@@ -64,26 +66,27 @@ class ContinuousBlock:
                       for k, c in enumerate(self.comps) for name, T in c.held_inputs().items()
                       if (k, c.input_names().index(name)) not in inside_fed}
         self.latched = {}
+        source = {(k, i): (src, o, f) for k, links in enumerate(self._links) for i, src, o, f in reversed(links)}
+        self._holds = [(key, T, *source.get(key, (None, 0, 1.0))) for key, T in self.holds.items()]
+        self._with_time_event = [c for c in self.comps if type(c).time_event is not ContinuousComponent.time_event]
 
     # ---- held inputs (zero-order holds) ---------------------------------------------------------
-    def _source_value(self, k: int, i: int) -> float:
-        for ui, src, o, f in self._links[k]:
-            if ui == i:
-                return src.y[o] * f
-        return self.comps[k].u[i]
+    def _source_value(self, key, src, o: int, f: float) -> float:
+        """The value a held input would take now: its source's output, or the input as set."""
+        return src.y[o] * f if src is not None else self.comps[key[0]].u[key[1]]
 
     def latch(self, t: float, every: bool = False) -> None:
         """Take every held input whose hold instant k T is t (``every``: all of them, at the start)."""
-        for (k, i), T in self.holds.items():
+        for key, T, src, o, f in self._holds:
             n = round(t / T)
             if every or abs(t - n * T) <= 1e-9 * T:
-                self.latched[(k, i)] = self._source_value(k, i)
+                self.latched[key] = self._source_value(key, src, o, f)
 
     def next_latch(self, t: float) -> float:
         """The first hold instant after t at which a held input would change, or infinity."""
         te = np.inf
-        for (k, i), T in self.holds.items():
-            if self._source_value(k, i) != self.latched[(k, i)]:
+        for key, T, src, o, f in self._holds:
+            if self._source_value(key, src, o, f) != self.latched[key]:
                 te = min(te, (np.floor(t / T + 1e-9) + 1) * T)
         return te
 
@@ -171,7 +174,8 @@ class ContinuousBlock:
     def apply_time_events(self, t: float, X: np.ndarray, loaded: bool = False) -> np.ndarray:
         """The states after a time event at t (each component's ``time_event``); ``loaded``:
         the block is already loaded at (t, X) with the current outside inputs."""
-        return self._reinitialise(t, X, lambda k, c: c.time_event(t, c.x.copy(), c.u), loaded)
+        events = self._with_time_event
+        return self._reinitialise(t, X, lambda k, c: c.time_event(t, c.x.copy(), c.u) if c in events else None, loaded)
 
     def apply_state_events(self, t: float, X: np.ndarray, which: np.ndarray) -> np.ndarray:
         """The states after the state events ``which`` (indicators) at t (``state_event`` of

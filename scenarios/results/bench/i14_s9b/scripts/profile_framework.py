@@ -57,3 +57,6 @@ own.sort(reverse=True)
 print(f"# top {top} by own time, us per master step: own, cumulative, calls per step, function")
 for tot, cum_, n, name in own[:top]:
     print(f"{1e6 * tot / steps:8.1f} {1e6 * cum_ / steps:8.1f} {n / steps:7.2f}  {name}")
+print(f"# the event loop's functions (cosim/) by cumulative time, us per master step")
+for tot, cum_, n, name in sorted(((o[1], o[0], o[2], o[3]) for o in own if o[3].startswith("cosim/")), reverse=True)[:top]:
+    print(f"{1e6 * tot / steps:8.1f} {1e6 * cum_ / steps:8.1f} {n / steps:7.2f}  {name}")
