@@ -216,3 +216,13 @@ def test_the_oscillation_watch_stops_a_growing_period_two_oscillation_and_not_a_
     watch = OscillationWatch(_Scripted(decaying))
     for k in n:
         watch.check(float(k))
+
+
+def test_the_indicator_sign_test_agrees_with_the_array_rule():
+    from cosim.masters.hybrid import sign_changed
+    values = [-2.0, -1e-300, -0.0, 0.0, 1e-300, 3.0, np.inf, -np.inf, np.nan]
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        z_a, z_b = rng.choice(values, 3), rng.choice(values, 3)
+        want = bool(((z_a != 0) & (np.sign(z_b) != np.sign(z_a))).any())
+        assert sign_changed(z_a.tolist(), z_b.tolist()) == want, (z_a, z_b)

@@ -120,6 +120,16 @@ RODAS_SAFETY = 0.3    # on top of ``safety``: with rtol = 0.1 tol RODAS4's globa
 CVODES_SAFETY = 0.3   # on top of ``safety``: with rtol = 0.1 tol CVODES's global error on bench_fluidic_valve was 4.9 tol at 1e-5 (40 ms)
 
 
+def sign_changed(z_a: list, z_b: list) -> bool:
+    """Whether some indicator nonzero in z_a has another sign in z_b (np.sign(z_b) != np.sign(z_a),
+    NaN included), on Python floats: a few indicators per solver step cost less than the array
+    operations."""
+    for a, b in zip(z_a, z_b):
+        if a != 0 and (a != a or (not b > 0 if a > 0 else not b < 0)):
+            return True
+    return False
+
+
 class CvodesInterval:
     """CVODES (SUNDIALS; variable-order BDF, Newton on CasADi's exact Jacobian) over one
     interval [t0, t0 + h] of the compiled block, from a cold start each call (an interval ends
@@ -301,9 +311,9 @@ class HybridMaster(Master):
         z_a = self._z
         z_b = self.block.indicators(b, self._state_at(b))
         self._z_next = z_b
-        change = (z_a != 0) & (np.sign(z_b) != np.sign(z_a))
-        if not change.any():
+        if not sign_changed(z_a.tolist(), z_b.tolist()):
             return None
+        change = (z_a != 0) & (np.sign(z_b) != np.sign(z_a))
         roots = np.full(len(z_a), np.inf)
         for i in np.flatnonzero(change):
             f = lambda s, i=i: self.block.indicators(s, self._dense(s))[i]  # noqa: E731
