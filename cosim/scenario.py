@@ -55,6 +55,7 @@ class MasterSpec(_Strict):
     loop_solver: Literal["fixed_point", "newton"] | None = None
     compiled: bool | None = None
     jit: bool | None = None
+    compiled_step: bool | None = None
     co_simulate: list[str] | None = None
     event_grid: int | None = Field(None, ge=1, le=1000)
 
@@ -65,7 +66,7 @@ class MasterSpec(_Strict):
 
     def master_options(self) -> dict:
         return {k: getattr(self, k) for k in ("tolerance", "atol", "min_step", "max_step", "base", "control",
-                                              "rates", "method", "rtol", "compiled", "jit", "co_simulate", "event_grid") if getattr(self, k) is not None}
+                                              "rates", "method", "rtol", "compiled", "jit", "compiled_step", "co_simulate", "event_grid") if getattr(self, k) is not None}
 
 
 class ComponentSpec(_Strict):

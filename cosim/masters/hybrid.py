@@ -94,6 +94,7 @@ from scipy.optimize import brentq
 from ..component import ComponentError, ContinuousComponent, DiscreteComponent, Status
 from .base import Master
 from .block import ContinuousBlock
+from .compiled_rodas import CompiledRodas, kernel_for
 from .rodas import Rodas
 
 SOLVERS = {"Radau": Radau, "BDF": BDF, "Rodas": Rodas, "CVODES": None}
@@ -176,7 +177,7 @@ class HybridMaster(Master):
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
-                 jit=False, co_simulate=(), event_grid=4):
+                 jit=False, co_simulate=(), event_grid=4, compiled_step=True):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
         cont, disc, cosim = classify(system, tuple(co_simulate or ()))
@@ -191,6 +192,8 @@ class HybridMaster(Master):
         self.solver_class = SOLVERS[method] or Radau   # CVODES: Radau redoes an interval with a state event
         self._keeps_step = self.solver_class in (Radau, Rodas)   # solvers whose step size survives a restart
         self._cvodes = None
+        c = self.block.compiled
+        self._kernel = kernel_for(c.F, c.J, c.Ft) if method == "Rodas" and self.compiled and compiled_step else None
         if method == "CVODES":
             if not self.compiled:
                 raise ValueError("hybrid method CVODES needs a compiled block (every component with a CasADi form)")
@@ -239,7 +242,10 @@ class HybridMaster(Master):
         keep = self._last_h is not None and keep_step
         opts = {"first_step": min(self._last_h, t_bound - t)} if keep else {}
         self._jac_calls = 0
-        if self.solver_class is Rodas:   # a Rosenbrock step needs the Jacobian at its own start
+        if self._kernel is not None:     # the whole step in C (cosim.masters.compiled_rodas)
+            self._solver = CompiledRodas(self._kernel, self.block.rhs, t, X, t_bound, self.block.compiled._p,
+                                         counter=self.block, rtol=rtol, atol=atol, **opts)
+        elif self.solver_class is Rodas:   # a Rosenbrock step needs the Jacobian at its own start
             ft = self.block.compiled.time_derivative if self.compiled else None
             self._solver = Rodas(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol, time_derivative=ft,
                                  jac=lambda t, y: self.block.jacobian(t, y, self._scale), **opts)
@@ -476,7 +482,9 @@ class HybridMaster(Master):
             self.stats.extra = self.stats_extra()
 
     def stats_extra(self) -> dict:
-        return {"compiled": self.compiled, "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
+        return {"compiled": self.compiled, "compiled_step": self._kernel is not None,
+                "step_compile_s": self._kernel.compile_s if self._kernel is not None else None,
+                "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
                 "cvodes_intervals": self.cvodes_intervals, "redone_intervals": self.redone_intervals,
                 "njev": self.block.njev,
                 "samples": dict(self.samples)}

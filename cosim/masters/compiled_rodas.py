@@ -1,0 +1,241 @@
+"""The RODAS4 step of cosim.masters.rodas compiled to C with the block's F, dF/dX and dF/dt.
+
+CasADi generates C for the compiled block's three functions of (t, X, P) (``CodeGenerator``);
+a fixed C kernel beside them does one whole controlled step: J = dF/dX and F_t = dF/dt at
+(t0, y0), the LU of W = I / (gamma h) - J (dense, partial pivoting: the main job's block has
+29 states, ~8000 multiply-adds), the six stages and their solves, the error norm
+err = RMS(K_6 / (atol + rtol max(|y0|, |y1|))) and the step-size control with rejections, then
+F(t1, y1), the slope at the end for the Hermite dense output.  Coefficients, norm and control
+are those of ``rodas`` (passed in from there, not retyped), so the compiled step is the Python
+step to round-off (pivoting and summation order differ from LAPACK's and numpy's).  Python
+keeps the step loop: after every step the master checks the state-event indicators on the
+Hermite interpolant, as with the Python step.
+
+The library is built with the system C compiler (``CC``, default ``cc``) once per block
+signature: the SHA-256 of the generated source and the compiler command names a file in
+``COSIM_CACHE_DIR`` (default the user's cache directory, ``platformdirs``), never in a run's
+output folder.  A cache hit costs a ``dlopen``; a miss pays gcc's compile time (measured in
+scenarios/results/bench/i14_s9a).  When no compiler works, ``kernel_for`` returns None and the
+master falls back to the Python step.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import os
+import shlex
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import platformdirs
+
+from . import rodas
+from .rodas import HermiteDense, Rodas
+
+log = logging.getLogger(__name__)
+FLAGS = ["-O1", "-shared", "-fPIC"]   # -O2: the same step cost, 1.4x the compile time (i14_s9a)
+
+_KERNEL = r"""
+/* RODAS4 step (cosim.masters.compiled_rodas) */
+#include <math.h>
+#define N %(n)d
+static const double ALPHA[6] = {%(alpha)s};
+static const double GAMMA_I[6] = {%(gamma_i)s};
+static const double A[6][6] = {%(a)s};
+static const double C[6][6] = {%(c)s};
+static const double M[6] = {%(m)s};
+static const double GAMMA = %(gamma)r, SAFETY = %(safety)r, MIN_FACTOR = %(min_factor)r, MAX_FACTOR = %(max_factor)r;
+static const double EXPONENT = %(exponent)r;
+static casadi_real w_[%(sz_w)d];
+static casadi_int iw_[%(sz_iw)d];
+static const casadi_real *arg_[%(sz_arg)d];
+static casadi_real *res_[%(sz_res)d];
+static double J_[N * N], W_[N * N], ft_[N], K_[6][N], ys_[N], rhs_[N];
+static int piv_[N];
+
+static int rodas_eval(int (*f)(const casadi_real**, casadi_real**, casadi_int*, casadi_real*, int),
+                double t, const double *x, const double *p, double *out) {
+  arg_[0] = &t; arg_[1] = x; arg_[2] = p; res_[0] = out;
+  return f(arg_, res_, iw_, w_, 0);
+}
+
+/* LU with partial pivoting in place (column-major W), as LAPACK's dgetf2 */
+static void rodas_lu(double *W) {
+  for (int k = 0; k < N; k++) {
+    int p = k; double big = fabs(W[k + N * k]);
+    for (int i = k + 1; i < N; i++) if (fabs(W[i + N * k]) > big) { big = fabs(W[i + N * k]); p = i; }
+    piv_[k] = p;
+    if (p != k) for (int j = 0; j < N; j++) { double s = W[k + N * j]; W[k + N * j] = W[p + N * j]; W[p + N * j] = s; }
+    double d = W[k + N * k];
+    if (d == 0.0) continue;
+    for (int i = k + 1; i < N; i++) W[i + N * k] /= d;
+    for (int j = k + 1; j < N; j++) {
+      double wkj = W[k + N * j];
+      if (wkj != 0.0) for (int i = k + 1; i < N; i++) W[i + N * j] -= W[i + N * k] * wkj;
+    }
+  }
+}
+
+static void rodas_solve(const double *W, double *b) {
+  for (int k = 0; k < N; k++) if (piv_[k] != k) { double s = b[k]; b[k] = b[piv_[k]]; b[piv_[k]] = s; }
+  for (int j = 0; j < N; j++) { double bj = b[j]; if (bj != 0.0) for (int i = j + 1; i < N; i++) b[i] -= W[i + N * j] * bj; }
+  for (int j = N - 1; j >= 0; j--) { b[j] /= W[j + N * j]; double bj = b[j]; for (int i = 0; i < j; i++) b[i] -= W[i + N * j] * bj; }
+}
+
+/* io in: t, t_bound, h_abs, previous step rejected, rtol; out: io[5] h taken, io[6] next h_abs,
+   io[7] rejected here, io[8] F evaluations, io[9] Jacobians.  Returns 0, 1 (no advance), 2 (evaluation failed). */
+CASADI_SYMBOL_EXPORT int rodas_step(const double *p, const double *y, const double *f0, const double *atol,
+                                    double *y_new, double *f_new, double *io) {
+  double t = io[0], t_bound = io[1], h_abs = io[2], rtol = io[4], h = 0.0, factor = 1.0;
+  int rejected_here = 0, nfev = 0;
+  if (rodas_eval(%(jac)s, t, y, p, J_) || rodas_eval(%(ft)s, t, y, p, ft_)) return 2;
+  io[9] = 1.0;
+  for (;;) {
+    h = h_abs < t_bound - t ? h_abs : t_bound - t;
+    if (!(t + h > t)) { io[8] = nfev; return 1; }
+    for (int k = 0; k < N * N; k++) W_[k] = -J_[k];
+    for (int i = 0; i < N; i++) W_[i + N * i] += 1.0 / (GAMMA * h);
+    rodas_lu(W_);   /* a zero pivot gives inf/nan stages: err is nan, the step shrinks as in Python */
+    for (int i = 0; i < N; i++) K_[0][i] = f0[i] + (GAMMA_I[0] * h) * ft_[i];
+    rodas_solve(W_, K_[0]);
+    for (int s = 1; s < 6; s++) {
+      for (int i = 0; i < N; i++) { double acc = 0.0; for (int j = 0; j < s; j++) acc += A[s][j] * K_[j][i]; ys_[i] = y[i] + acc; }
+      if (rodas_eval(%(rhs)s, t + ALPHA[s] * h, ys_, p, rhs_)) return 2;
+      nfev++;
+      for (int i = 0; i < N; i++) {
+        double acc = 0.0; for (int j = 0; j < s; j++) acc += C[s][j] * K_[j][i];
+        double r = rhs_[i] + acc / h;
+        if (GAMMA_I[s] != 0.0) r += (GAMMA_I[s] * h) * ft_[i];
+        K_[s][i] = r;
+      }
+      rodas_solve(W_, K_[s]);
+    }
+    double sum = 0.0;
+    for (int i = 0; i < N; i++) {
+      double acc = 0.0; for (int j = 0; j < 6; j++) acc += M[j] * K_[j][i];
+      y_new[i] = y[i] + acc;
+      double e = K_[5][i] / (atol[i] + rtol * fmax(fabs(y[i]), fabs(y_new[i])));
+      sum += e * e;
+    }
+    double err = sqrt(sum / N);
+    if (1e-10 > err) err = 1e-10;
+    double x = SAFETY * pow(err, EXPONENT);
+    factor = MIN_FACTOR > x ? MIN_FACTOR : x;     /* max(MIN, x) as Python's max: nan -> MIN */
+    if (!(factor < MAX_FACTOR)) factor = MAX_FACTOR;
+    if (err <= 1.0) break;
+    h_abs = h * factor;
+    rejected_here = 1;
+  }
+  if ((rejected_here || io[3] != 0.0) && factor > 1.0) factor = 1.0;
+  if (rodas_eval(%(rhs)s, t + h, y_new, p, f_new)) return 2;
+  io[5] = h; io[6] = h * factor; io[7] = rejected_here; io[8] = nfev + 1;
+  return 0;
+}
+"""
+
+
+def _numbers(values) -> str:
+    return ", ".join(repr(float(v)) for v in np.ravel(values))
+
+
+def source(F: ca.Function, J: ca.Function, Ft: ca.Function) -> str:
+    """C of F, J, F_t (CasADi) and the RODAS4 kernel for a block of F's size."""
+    n = F.sparsity_in(1).numel()
+    cg = ca.CodeGenerator("rodas_block", {"with_header": False, "casadi_real": "double"})
+    for f in (F, J, Ft):
+        cg.add(f)
+    funs = (F, J, Ft)
+    kernel = _KERNEL % {
+        "n": n, "alpha": _numbers(rodas.ALPHA), "gamma_i": _numbers(rodas.GAMMA_I), "a": _numbers(rodas.A),
+        "c": _numbers(rodas.C), "m": _numbers(rodas.M), "gamma": rodas.GAMMA, "safety": rodas.SAFETY,
+        "min_factor": rodas.MIN_FACTOR, "max_factor": rodas.MAX_FACTOR, "exponent": -1.0 / rodas.ORDER_ESTIMATE,
+        "sz_w": max(max(f.sz_w() for f in funs), 1), "sz_iw": max(max(f.sz_iw() for f in funs), 1),
+        "sz_arg": max(f.sz_arg() for f in funs), "sz_res": max(f.sz_res() for f in funs),
+        "rhs": F.name(), "jac": J.name(), "ft": Ft.name()}
+    return cg.dump() + kernel
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("COSIM_CACHE_DIR") or platformdirs.user_cache_dir("cosim")) / "rodas"
+
+
+class Kernel:
+    """The compiled step of one block: ``step`` over numpy buffers (module docstring)."""
+
+    def __init__(self, path: Path, n: int, compile_s: float):
+        self.lib = ctypes.CDLL(str(path))
+        self.fn = self.lib.rodas_step
+        self.fn.argtypes = [ctypes.c_void_p] * 7
+        self.fn.restype = ctypes.c_int
+        self.n, self.path, self.compile_s = n, path, compile_s
+
+
+def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function) -> Kernel | None:
+    """The compiled RODAS4 step for these block functions, from the cache or built now;
+    None (logged) when the C compiler is missing or fails."""
+    src = source(F, J, Ft)
+    cc = shlex.split(os.environ.get("CC", "cc"))
+    key = hashlib.sha256((src + "\0" + " ".join(cc + FLAGS)).encode()).hexdigest()[:24]
+    folder = cache_dir()
+    path = folder / f"rodas_{key}.so"
+    compile_s = 0.0
+    try:
+        if not path.exists():
+            folder.mkdir(parents=True, exist_ok=True)
+            t0 = time.perf_counter()
+            with tempfile.TemporaryDirectory(dir=folder) as tmp:
+                c_file, so = Path(tmp) / "rodas.c", Path(tmp) / "rodas.so"
+                c_file.write_text(src)
+                subprocess.run(cc + FLAGS + ["-o", str(so), str(c_file), "-lm"], check=True, capture_output=True,
+                               text=True, timeout=600)
+                os.replace(so, path)     # atomic: a parallel process sees no half-written library
+            compile_s = time.perf_counter() - t0
+            log.info("compiled RODAS4 step %s in %.2f s", path.name, compile_s)
+        return Kernel(path, F.sparsity_in(1).numel(), compile_s)
+    except (OSError, subprocess.SubprocessError) as exc:
+        detail = getattr(exc, "stderr", None) or exc
+        log.warning("no compiled RODAS4 step (%s); the Python step is used", str(detail).strip()[:300])
+        return None
+
+
+class CompiledRodas(Rodas):
+    """``Rodas`` whose step is the compiled kernel; ``p`` is the block's outside vector P (read
+    at every step: the master sets it at loads), ``counter`` gets nfev / njev (the block)."""
+
+    def __init__(self, kernel: Kernel, fun, t0, y0, t_bound, p: np.ndarray, counter=None, rtol=1e-3, atol=1e-6,
+                 first_step=None):
+        super().__init__(fun, t0, y0, t_bound, jac=None, rtol=rtol, atol=atol, first_step=first_step)
+        n = self.n
+        self._atol = np.ascontiguousarray(np.broadcast_to(self.atol, (n,)), float)
+        self._y, self._f0 = np.zeros(n), np.zeros(n)
+        self._y_new, self._f_new, self._io = np.zeros(n), np.zeros(n), np.zeros(10)
+        self._io[4] = self.rtol
+        self._p = p
+        self._args = [a.ctypes.data for a in (p, self._y, self._f0, self._atol, self._y_new, self._f_new, self._io)]
+        self._fn, self._counter = kernel.fn, counter
+
+    def _step_impl(self):
+        io = self._io
+        self._y[:] = self.y
+        self._f0[:] = self.f
+        io[0], io[1], io[2], io[3] = self.t, self.t_bound, self.h_abs, self._rejected
+        code = self._fn(*self._args)
+        if self._counter is not None:
+            self._counter.nfev += int(io[8])
+            self._counter.njev += int(io[9])
+        if code == 1:
+            return False, "step size does not advance time"
+        if code:
+            return False, "the compiled block failed to evaluate"
+        t, y_new, f_new = self.t, self._y_new.copy(), self._f_new.copy()
+        t_new = t + io[5]
+        self._rejected = bool(io[7])
+        self._sol = HermiteDense(t, t_new, self.y, y_new, self.f, f_new)
+        self.t_old, self.t, self.y, self.f = t, t_new, y_new, f_new
+        self.h_abs = io[6]
+        return True, None
