@@ -61,7 +61,12 @@ every interval restarts its BDF at order 1.
 Jacobian, one LU and six right-hand sides per step, no Newton iteration; its global error per
 tolerance on the oscillator is 4.2-4.8 with rtol = 0.1 tol, so it is handed rtol = 0.03 tol
 (``RODAS_SAFETY``): 1.25-1.44 tol over 1e-2 .. 1e-6.  On the main job it is faster than Radau
-at a smaller trajectory error (BENCHMARKS.md, issue 14 eighth session).
+at a smaller trajectory error (BENCHMARKS.md, issue 14 eighth session).  With a compiled block the whole
+step runs in C (cosim.masters.compiled_rodas: generated with the block's F, J and F_t, built by
+gcc once per block signature and cached outside the run; ``compiled_step: false`` keeps the
+Python step, which is also the fallback when no compiler works).  Interleaved on the main job
+(13 s, ideal camera, issue 14 ninth session): simulation CPU 0.56x the Python step's at the
+same cell-trajectory error; a cache miss costs ~10 s of gcc CPU at set-up.
 
 The main job (hold_and_ramp) has every physical part in the block: pumps, chip, valves, the
 cell transport and the reduced cell (their continuous forms, issue 14 seventh session), so its

@@ -19,7 +19,7 @@ of the next step (order 3; exact for a quadratic trajectory).
 The class follows scipy's ``OdeSolver`` protocol (``step``, ``dense_output``, ``t_bound``,
 ``h_abs``), so the hybrid master drives it as it drives Radau.  The Jacobian must be the
 current one at every step (a Rosenbrock method's order relies on it): the master passes the
-compiled block Jacobian.
+compiled block Jacobian.  cosim.masters.compiled_rodas runs the same step in C.
 """
 from __future__ import annotations
 
