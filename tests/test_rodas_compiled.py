@@ -122,3 +122,13 @@ def test_without_a_compiler_the_master_falls_back_to_the_python_step(monkeypatch
     impacts, stats = ball_impacts()
     assert not stats["compiled_step"]
     assert np.max(np.abs(impacts - impact_times(len(impacts)))) < 1e-9
+
+
+def test_a_block_casadi_cannot_generate_c_for_falls_back_too(monkeypatch, caplog):
+    import cosim.masters.compiled_rodas as compiled_rodas
+
+    def unsupported(*_functions):
+        raise RuntimeError("code generation not supported")
+    monkeypatch.setattr(compiled_rodas, "source", unsupported)
+    assert kernel_for(*block_functions(OSCILLATOR[0], 1.0)) is None
+    assert "code generation" in caplog.text

@@ -177,8 +177,12 @@ class Kernel:
 
 def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function) -> Kernel | None:
     """The compiled RODAS4 step for these block functions, from the cache or built now;
-    None (logged) when the C compiler is missing or fails."""
-    src = source(F, J, Ft)
+    None (logged) when CasADi cannot generate C for them or the C compiler is missing or fails."""
+    try:
+        src = source(F, J, Ft)
+    except RuntimeError as exc:      # a function CasADi's code generator does not support
+        log.warning("no compiled RODAS4 step (code generation: %s); the Python step is used", str(exc)[:300])
+        return None
     cc = shlex.split(os.environ.get("CC", "cc"))
     key = hashlib.sha256((src + "\0" + " ".join(cc + FLAGS)).encode()).hexdigest()[:24]
     folder = cache_dir()
