@@ -49,6 +49,7 @@ def test_a_grid_point_is_built_once_and_its_discretisation_reused():
         # an e estimate that wanders inside +-0.02 % of 20 1/s: one grid point (step 0.1 %)
         tr.step(k * T, True, 0.1e-6, 0.0, e * (1 + 2e-4 * math.sin(k)))
     assert len(set(built)) == 1 and len(built) == 1
-    assert len(tr.kx.model.discretised) == 1          # every frame interval rounds to one key
+    m = tr.kx.model                                   # every frame interval rounds to one key
+    assert len(m.transition) == 1 and len(m.noise) == 1
     tr.step(30 * T, True, 0.1e-6, 0.0, 1.01 * e)       # 1 % away: another grid point
     assert len(built) == 2 and built[1] == pytest.approx(1.01 * e, rel=6e-4)

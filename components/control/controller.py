@@ -67,6 +67,7 @@ DAC, two amplifiers), 5.1.4 and 5.2.2 (manual control lost the cell as the flow 
 """
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -81,7 +82,7 @@ from components.control.design_plant import (PlantDesign, actuator_equilibrium, 
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
-from components.control.tuning import schedule_row_at
+from components.control.tuning import schedule_interpolator
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
 # G = 20 um/V, tau_valve 2 ms, tau_hydraulic 5 ms, robust over plant gain x0.75..x1.33).
@@ -203,6 +204,7 @@ class TrackerController(DiscreteComponent):
         self._lqg_schedule = p.lqg_schedule
         if p.tuning:
             self._load_tuning(p.tuning)
+        self._lqg_row = schedule_interpolator(self._lqg_schedule) if self._lqg_schedule else None
         if p.law not in ("pid", "lqr", "lqg", "off"):
             raise ParameterError("law", p.law, "must be pid, lqr, lqg or off")
         if p.strain_rate_source not in ("input", "model"):
@@ -218,7 +220,7 @@ class TrackerController(DiscreteComponent):
             raise ParameterError("plant_gain", 0.0, "must be nonzero (its sign is the valve's)")
         try:
             scheduled = gain_schedule(p.plant_gain_schedule, p.plant_gain)
-            self._gain = lambda e: p.model_gain_factor * scheduled(e)
+            self._gain = functools.lru_cache(maxsize=16)(lambda e: p.model_gain_factor * scheduled(e))
         except ValueError as exc:
             raise ParameterError("plant_gain_schedule", p.plant_gain_schedule, str(exc)) from None
         if p.command_min >= p.command_max or not (p.command_min <= p.bias_command <= p.command_max):
@@ -255,7 +257,7 @@ class TrackerController(DiscreteComponent):
         self.e_used = 0.0
         if self.e_model is not None:
             self.e_model.command(self.sup.q_main, self.sup.q_cell)
-        self._output_index = {name: i for i, name in enumerate(self.output_names())}
+        self._out_index = [self.output_names().index(k) for k in _WRITTEN]
         self._write_outputs()
 
     def _load_tuning(self, path):
@@ -278,7 +280,7 @@ class TrackerController(DiscreteComponent):
     # ---- the tracker's x-axis model ----------------------------------------------
     def _scheduled(self, e):
         """(u_ref, q_bias, q_position) of the lqg schedule at e, linear in log(e), clamped."""
-        return schedule_row_at(self._lqg_schedule, e)
+        return self._lqg_row(e)
 
     def _x_model(self, e):
         A, B = estimator_model(e, self._gain(e), self.lags)
@@ -308,9 +310,13 @@ class TrackerController(DiscreteComponent):
 
     def _segments(self, ta, tb):
         """[(duration, delta)] of the held commands on [ta, tb]."""
+        h = self.history
+        i = len(h)
+        while i > 0 and h[i - 1][0] > ta:      # the commands that start after ta
+            i -= 1
+        starts = [ts for ts, _ in h[i:] if ts < tb] + [tb]
         segs = []
         t = ta
-        starts = [ts for ts, _ in self.history if ta < ts < tb] + [tb]
         for ts in starts:
             segs.append((ts - t, self._delta_at(t)))
             t = ts
@@ -403,7 +409,7 @@ class TrackerController(DiscreteComponent):
         if p.stop_when_decided and self.sup.phase in (Phase.DONE, Phase.LOST):
             # the decision was written (and recorded) at the previous frame
             raise SimulationTerminated(self.name, t_k, f"supervisor {self.sup.phase.name}")
-        xm, ym, found, tm, e_in, D = (float(v) for v in u)
+        xm, ym, found, tm, e_in, D = u.tolist()
         # A frame exposed after t_k can only be here through the Gauss-Seidel look-ahead
         # (the camera stepped first in this macro step and its latency ends inside it, e.g.
         # 1 ms latency at 1000 fps with a 1 ms step): keep it for the next sample, where it
@@ -450,8 +456,6 @@ class TrackerController(DiscreteComponent):
 
     def _write_outputs(self):
         p, s, tr = self.p, self.sup, self.tracker
-        cl = _clip(p.bias_command + 0.5 * self.delta, p.command_min, p.command_max)
-        cr = _clip(p.bias_command - 0.5 * self.delta, p.command_min, p.command_max)
         active = tr.kx is not None
         x_est, y_est = tr.position if active else (0.0, 0.0)
         xs_est = 0.0
@@ -459,26 +463,27 @@ class TrackerController(DiscreteComponent):
             w = tr.kx.x
             G = self._gain(max(self.e_used, p.strain_rate_min))
             xs_est = float((G * w[self.n_w - 1] if self.lags else G * self.delta) + w[-1])
-        vals = dict(
-            command_left=cl, command_right=cr,
-            command_differential=_clip(p.dual_bias + self.delta, -p.command_max_dual, p.command_max_dual),
-            q_main_command=s.q_main, q_cell_command=s.q_cell,
-            phase=float(s.phase), lost=float(s.phase == Phase.LOST), loss_reason=float(s.loss_reason),
-            loss_time=-1.0 if s.loss_time is None else s.loss_time,
-            loss_strain_rate=-1.0 if s.loss_strain_rate is None else s.loss_strain_rate,
-            capture_time=-1.0 if s.capture_time is None else s.capture_time,
-            release=s.release, x_est=x_est, y_est=y_est, xs_est=xs_est,
-            x_sigma=tr.position_sigma if active else 0.0, delta=self.delta,
-            saturated=float(self.saturated), tracking=float(tr.active and tr.confirmed),
-            level=float(s.level),
-            D_level=s.D_level_mean if s.D_n else -1.0,     # -1: no D sample yet at this level
-            highest_strain_rate_held=s.highest_strain_rate_held, strain_rate_est=self.e_used)
-        index = self._output_index
-        for k, v in vals.items():
-            self.y[index[k]] = v
+        self.y[self._out_index] = (         # in the order of _WRITTEN
+            _clip(p.bias_command + 0.5 * self.delta, p.command_min, p.command_max),
+            _clip(p.bias_command - 0.5 * self.delta, p.command_min, p.command_max),
+            _clip(p.dual_bias + self.delta, -p.command_max_dual, p.command_max_dual),
+            s.q_main, s.q_cell, float(s.phase), float(s.phase == Phase.LOST), float(s.loss_reason),
+            -1.0 if s.loss_time is None else s.loss_time,
+            -1.0 if s.loss_strain_rate is None else s.loss_strain_rate,
+            -1.0 if s.capture_time is None else s.capture_time,
+            s.release, x_est, y_est, xs_est, tr.position_sigma if active else 0.0, self.delta,
+            float(self.saturated), float(tr.active and tr.confirmed), float(s.level),
+            s.D_level_mean if s.D_n else -1.0,     # -1: no D sample yet at this level
+            s.highest_strain_rate_held, self.e_used)
 
     def _update_outputs(self):
         pass      # outputs are written at the sample instants (state only)
+
+
+_WRITTEN = ("command_left", "command_right", "command_differential", "q_main_command", "q_cell_command",
+            "phase", "lost", "loss_reason", "loss_time", "loss_strain_rate", "capture_time", "release",
+            "x_est", "y_est", "xs_est", "x_sigma", "delta", "saturated", "tracking", "level", "D_level",
+            "highest_strain_rate_held", "strain_rate_est")
 
 
 def _clip(v: float, lo: float, hi: float) -> float:

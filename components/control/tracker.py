@@ -77,8 +77,10 @@ class DiscreteModel:
         self.A = np.asarray(A, float)
         self.B = np.asarray(B, float).reshape(self.A.shape[0], -1)
         self.Qc = np.asarray(Qc, float)
+        self.driven = bool(np.any(self.B))
         self.modal = None            # (eigenbasis tuple) or False: see LinearKalman._modal_basis
-        self.discretised: dict = {}  # round(dt, 12) -> (Phi, Qd, Gam)
+        self.transition: dict = {}   # round(dt, 12) -> (Phi, Gam)
+        self.noise: dict = {}        # round(dt, 12) -> Qd
 
 
 class LinearKalman:
@@ -97,8 +99,14 @@ class LinearKalman:
 
     (the ratios are dt where the denominator is 0).  The same integrals as ``zoh`` and
     ``van_loan``, exact up to round-off times cond(W); a model whose eigenvector matrix is
-    ill-conditioned (cond > ``MODAL_COND_MAX``, e.g. a critically damped stage, which is not
-    diagonalisable) is discretised by those matrix exponentials instead.
+    ill-conditioned (cond_1(W) = |W|_1 |W^-1|_1 > ``MODAL_COND_MAX``, e.g. a critically damped
+    stage, which is not diagonalisable) is discretised by those matrix exponentials instead.
+    (Phi, Gam) and Qd are kept apart: the input segments need only the first, the covariance
+    only the whole interval's Qd.
+
+    A scalar measurement of one state (H a unit row, the tracker's case) takes the same
+    arithmetic without the matrix products that only pick the state out: nu = z - x_i,
+    S = P_ii + R, K = P[:, i] / S (the products with the unit row are exact).
     """
 
     MODAL_COND_MAX = 1e6
@@ -109,6 +117,10 @@ class LinearKalman:
         self.R = np.atleast_2d(np.asarray(R, float))
         self.x = np.asarray(x0, float).copy()
         self.P = np.asarray(P0, float).copy()
+        n = len(self.x)
+        self._eye = np.eye(n)
+        unit = self.H.shape[0] == 1 and np.count_nonzero(self.H) == 1 and self.H.max() == 1.0
+        self._i = int(np.argmax(self.H[0])) if unit else None      # the measured state
 
     def use_model(self, model: "DiscreteModel"):
         """Switch to ``model``, keeping the discretisations it already holds."""
@@ -120,11 +132,17 @@ class LinearKalman:
         m = self.model
         if m.modal is None:
             lam, W = np.linalg.eig(self.A)
-            if not np.all(np.isfinite(W)) or np.linalg.cond(W) > self.MODAL_COND_MAX:
+            if not np.all(np.isfinite(W)):
                 m.modal = False
             else:
-                Wi = np.linalg.inv(W)
-                m.modal = (lam, W, Wi @ self.B, Wi @ self.Qc @ Wi.conj().T, W.conj().T, Wi)
+                try:
+                    Wi = np.linalg.inv(W)
+                except np.linalg.LinAlgError:
+                    Wi = None
+                if Wi is None or np.abs(W).sum(0).max() * np.abs(Wi).sum(0).max() > self.MODAL_COND_MAX:
+                    m.modal = False
+                else:
+                    m.modal = (lam, W, Wi @ self.B, Wi @ self.Qc @ Wi.conj().T, W.conj().T, Wi)
         return m.modal
 
     @staticmethod
@@ -134,29 +152,45 @@ class LinearKalman:
         safe = np.where(zero, 1.0, z)
         return np.where(zero, dt, np.expm1(safe * dt) / safe)
 
-    def _disc_modal(self, basis, dt):
-        lam, W, WiB, Qm, WH, Wi = basis
-        Phi = ((W * np.exp(lam * dt)) @ Wi).real
-        Gam = (W @ (self._phi1(lam, dt)[:, None] * WiB)).real
-        Qd = (W @ (Qm * self._phi1(lam[:, None] + lam.conj()[None, :], dt)) @ WH).real
-        return Phi, 0.5 * (Qd + Qd.T), Gam
-
-    def _disc(self, dt):
+    def _transition(self, dt):
+        """(Phi, Gam) over dt, cached per model."""
         key = round(dt, 12)
-        cache = self.model.discretised
+        cache = self.model.transition
         hit = cache.get(key)
         if hit is None:
             basis = self._modal_basis()
             if basis:
-                hit = self._disc_modal(basis, dt)
+                lam, W, WiB, _, _, Wi = basis
+                hit = (((W * np.exp(lam * dt)) @ Wi).real, (W @ (self._phi1(lam, dt)[:, None] * WiB)).real)
             else:
-                Phi, Qd = van_loan(self.A, self.Qc, dt)
-                _, Gam = zoh(self.A, self.B, dt)
-                hit = (Phi, Qd, Gam)
+                hit = zoh(self.A, self.B, dt)
             if len(cache) > 64:
                 cache.clear()
             cache[key] = hit
         return hit
+
+    def _noise(self, dt):
+        """Qd over dt, cached per model."""
+        key = round(dt, 12)
+        cache = self.model.noise
+        Qd = cache.get(key)
+        if Qd is None:
+            basis = self._modal_basis()
+            if basis:
+                lam, W, _, Qm, WH, _ = basis
+                Qd = (W @ (Qm * self._phi1(lam[:, None] + lam.conj()[None, :], dt)) @ WH).real
+                Qd = 0.5 * (Qd + Qd.T)
+            else:
+                Qd = van_loan(self.A, self.Qc, dt)[1]
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = Qd
+        return Qd
+
+    def _disc(self, dt):
+        """(Phi, Qd, Gam) over dt."""
+        Phi, Gam = self._transition(dt)
+        return Phi, self._noise(dt), Gam
 
     def propagate(self, x, segments) -> np.ndarray:
         """x after the held-input segments [(duration, u), ...] of dx/dt = A x + B u (exact,
@@ -164,38 +198,51 @@ class LinearKalman:
         x = np.asarray(x, float)
         for dur, u in segments:
             if dur > 0.0:
-                Phi, _, Gam = self._disc(dur)
+                Phi, Gam = self._transition(dur)
                 x = Phi @ x + Gam[:, 0] * u
         return x
 
     def predict(self, dt: float, segments: Sequence[tuple[float, float]] | None = None):
         if dt <= 0.0:
             return
-        Phi, Qd, _ = self._disc(dt)
+        Phi = self._transition(dt)[0]
         x_new = Phi @ self.x
-        if segments and np.any(self.B):
+        if segments and self.model.driven:
             t_left = dt
             for dur, u in segments:       # exact: x(dt) = Phi x + sum Phi(t_left - dur..) Gam u
                 if dur <= 0.0:
                     continue
                 t_left -= dur
-                _, _, Gam = self._disc(dur)
-                Phi_rest = self._disc(t_left)[0] if t_left > 1e-15 else np.eye(len(self.x))
+                Gam = self._transition(dur)[1]
+                Phi_rest = self._transition(t_left)[0] if t_left > 1e-15 else self._eye
                 x_new = x_new + Phi_rest @ (Gam @ np.atleast_1d(u))
         self.x = x_new
-        self.P = Phi @ self.P @ Phi.T + Qd
-        self.P = 0.5 * (self.P + self.P.T)
+        P = Phi @ self.P @ Phi.T + self._noise(dt)
+        self.P = 0.5 * (P + P.T)
 
     def innovation(self, z):
+        if self._i is not None:
+            i = self._i
+            return np.array([float(z[0]) - self.x[i]]), np.array([[self.P[i, i] + self.R[0, 0]]])
         nu = np.atleast_1d(z) - self.H @ self.x
         S = self.H @ self.P @ self.H.T + self.R
         return nu, S
 
+    def nis(self, z) -> float:
+        """nu' S^-1 nu of the measurement z."""
+        nu, S = self.innovation(z)
+        if self._i is not None:
+            return float(nu[0] * (nu[0] / S[0, 0]))
+        return float(nu @ np.linalg.solve(S, nu))
+
     def update(self, z):
         nu, S = self.innovation(z)
-        K = self.P @ self.H.T @ np.linalg.inv(S)
+        if self._i is not None:
+            K = (self.P[:, self._i] * (1.0 / S[0, 0]))[:, None]
+        else:
+            K = self.P @ self.H.T @ np.linalg.inv(S)
         self.x = self.x + K @ nu
-        IKH = np.eye(len(self.x)) - K @ self.H
+        IKH = self._eye - K @ self.H
         self.P = IKH @ self.P @ IKH.T + K @ self.R @ K.T      # Joseph form
         return nu, S
 
@@ -302,7 +349,7 @@ class SaddleTracker:
         self.ky.use_model(my)
 
     def _set_rate(self, e):
-        if self.e is None or self.quantised(e) != self.quantised(self.e):
+        if e != self.e and (self.e is None or self.quantised(e) != self.quantised(self.e)):
             mx, my = self._models_at(e)
             self.kx.use_model(mx)
             self.ky.use_model(my)
@@ -338,10 +385,8 @@ class SaddleTracker:
         self.predict_to(t_meas, strain_rate, segments)
         used = False
         if found:
-            nux, Sx = self.kx.innovation([x_meas])
-            nuy, Sy = self.ky.innovation([y_meas])
-            nis_x = float(nux @ np.linalg.solve(Sx, nux))
-            nis = nis_x + float(nuy @ np.linalg.solve(Sy, nuy))
+            nis_x = self.kx.nis([x_meas])
+            nis = nis_x + self.ky.nis([y_meas])
             self.last_nis = nis
             if nis <= c.gate:
                 self.kx.update([x_meas])

@@ -37,6 +37,7 @@ by finite differences of their steady states (once those components exist).
 from __future__ import annotations
 
 import argparse
+import bisect
 import itertools
 import math
 from pathlib import Path
@@ -465,14 +466,26 @@ def schedule_row_at(rows, e: float) -> tuple[float, float, float]:
     to a loop unstable for the gain factor 0.6 (radius 1.026), where either row alone is
     stable (0.987, 0.981).  Clamped at the ends.
     """
+    return schedule_interpolator(rows)(e)
+
+
+def schedule_interpolator(rows):
+    """e -> :func:`schedule_row_at` (rows, e), with the rows sorted and their logarithms taken
+    once (the controller evaluates it for every new strain rate of its models)."""
     rows = sorted(rows, key=lambda r: float(r["strain_rate"]))
     le = [math.log(float(r["strain_rate"])) for r in rows]
-    x = math.log(max(e, 1e-9))
-    i = int(np.clip(np.searchsorted(le, x, side="right") - 1, 0, max(len(rows) - 2, 0)))
-    if len(rows) > 1 and le[i] < x < le[i + 1] and not _same_branch(rows[i], rows[i + 1]):
-        row = rows[i] if x < 0.5 * (le[i] + le[i + 1]) else rows[i + 1]
-        return tuple(float(row[k]) for k in _KEYS)
-    return tuple(math.exp(float(np.interp(x, le, [math.log(float(r[k])) for r in rows]))) for k in _KEYS)
+    logs = [[math.log(float(r[k])) for r in rows] for k in _KEYS]
+    same = [_same_branch(lo, hi) for lo, hi in zip(rows, rows[1:])]
+    last = max(len(rows) - 2, 0)
+
+    def at(e: float) -> tuple[float, float, float]:
+        x = math.log(max(e, 1e-9))
+        i = min(max(bisect.bisect_right(le, x) - 1, 0), last)
+        if len(rows) > 1 and le[i] < x < le[i + 1] and not same[i]:
+            row = rows[i] if x < 0.5 * (le[i] + le[i + 1]) else rows[i + 1]
+            return tuple(float(row[k]) for k in _KEYS)
+        return tuple(math.exp(float(np.interp(x, le, lk))) for lk in logs)
+    return at
 
 
 def check_points(lo: dict, hi: dict) -> list[float]:
