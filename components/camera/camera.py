@@ -15,7 +15,10 @@ found values and found = 0.
 
 Fidelity.  ``render``: every frame is rendered (components.camera.render) and analysed
 (components.camera.image_analysis), in a window around the last measured centre once the cell has
-been found (the analysis falls back to the full frame if the cell is not in the window).  ``ideal``: no image; the measurement is the truth at the
+been found (the analysis falls back to the full frame if the cell is not in the window);
+a frame without a window (no cell found in the last) is first drawn as 4 x 4 bin sums and
+made and analysed only if a bin excess could hold a cell (:class:`Prescan`: a cell-free frame
+then costs the bins' draws instead of the ROI's).  ``ideal``: no image; the measurement is the truth at the
 exposure midpoint plus the render mode's error, calibrated across D per objective / camera /
 contrast (components.camera.noise_model, components/data/camera_noise.json); the cell is found
 when its blurred outline lies inside the ROI.  In focus and in brightfield, the pixel-lattice part of the error
@@ -181,6 +184,7 @@ class Camera(DiscreteComponent):
         self.background = None
         if p.fidelity == "render":
             self.background = self.renderer.background_frame(self.rng, int(p.background_frames))
+            self.prescan = Prescan(self.renderer)
         else:
             if p.shape_method != "contour" or p.sigma_denoise != 2.0:   # what the noise model was calibrated with
                 raise ParameterError("shape_method" if p.shape_method != "contour" else "sigma_denoise",
@@ -253,12 +257,24 @@ class Camera(DiscreteComponent):
             step = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
             window = window_half_width(last.a, step, r.objective.psf_sigma / r.p, self.p.sigma_denoise)
         E = r.expected(cell)
-        frame, complete = self._frame(E, analysis_window(E.shape, hint, window))
-        m = analyse(frame, self.background, polarity=r.polarity, edge_level=self.p.edge_level,
-                    psf_sigma_px=r.objective.psf_sigma / r.p, hint=hint, search_window=window,
-                    method=self.p.shape_method, sigma_denoise=self.p.sigma_denoise, complete=complete)
-        if complete is not None and (self.last_frames is not None or self.p.keep_every):
-            complete()
+        keep = self.last_frames is not None or self.p.keep_every
+        win = analysis_window(E.shape, hint, window)
+        m = None
+        if win is None:                 # the whole ROI: its bin sums first (Prescan)
+            sums, pixels = r.draw_binned(E, self.rng, Prescan.BIN)
+            if self.prescan.fires(sums):
+                frame, complete = pixels(), None
+            else:
+                m = Measurement(False, "prescan")
+                frame = pixels() if keep else None
+        else:
+            frame, complete = self._frame(E, win)
+        if m is None:
+            m = analyse(frame, self.background, polarity=r.polarity, edge_level=self.p.edge_level,
+                        psf_sigma_px=r.objective.psf_sigma / r.p, hint=hint, search_window=window,
+                        method=self.p.shape_method, sigma_denoise=self.p.sigma_denoise, complete=complete)
+            if complete is not None and keep:
+                complete()
         self.last_measurement = m
         if self.last_frames is not None:
             self.last_frames.append((t_mid, frame, m))
@@ -342,6 +358,52 @@ class Camera(DiscreteComponent):
     def frames(self) -> list:
         """Kept frames as (t_mid, frame, Measurement): every k-th, then the last N."""
         return list(self.kept) + (list(self.last_frames) if self.last_frames is not None else [])
+
+
+class Prescan:
+    """Whether a frame analysed on the whole ROI (no cell found in the last frame) can hold a
+    cell, from its electrons summed over BIN x BIN bins (Renderer.draw_binned: drawn without
+    the pixels, which are made, and the frame analysed, only when it fires).
+
+    A computational shortcut, not a model of the device: it skips frames whose light shows no
+    excess over the cell-free expectation that the analysis could find.  Statistic: d =
+    s (N_bin - E_bin), s the polarity, E_bin the cell-free frame's expected electrons per bin
+    (the background frame in DN is no reference here: at 60 fps fluorescent the background is
+    0.23 DN per pixel, and rounding and clipping at 0 bias it); summed over 2 x 2 neighbouring
+    bins (8 x 8 px: a cell straddling bin borders stays in one sum), against its standard
+    deviation sqrt(sum (E_bin + n sigma_read^2)).  It fires when any sum exceeds SIGMA = 5
+    standard deviations: Gaussian tails give ~1e-3 firings per cell-free 256 x 240 frame.
+    A cell the analysis can find (denoised peak above 10 sigma_d, image_analysis step 4:
+    per-pixel signal >= 1.4 sigma with the 2 px filter) puts >= 5.6 sigma into an 8 x 8 sum it
+    half covers; the main job's cell ~60 sigma.  What it changes is measured: the frames on
+    which the analysis finds a cell and the pre-scan does not fire (misses, cell in view;
+    false alarms the pre-scan removes, cell-free), scenarios/results/bench/i14_s9c/README.md."""
+
+    BIN = 4
+    SIGMA = 5.0
+
+    def __init__(self, renderer: Renderer):
+        sn = renderer.sensor
+        self.polarity = renderer.polarity
+        self.expected = _bin_sums(renderer.expected(None), self.BIN)
+        var = self.expected + _bin_sums(np.full(renderer.expected(None).shape, sn.read_noise ** 2), self.BIN)
+        self.threshold = self.SIGMA * np.sqrt(_pair_sums(var))
+
+    def fires(self, sums: np.ndarray) -> bool:
+        return bool((_pair_sums(self.polarity * (sums - self.expected)) > self.threshold).any())
+
+
+def _bin_sums(a: np.ndarray, b: int) -> np.ndarray:
+    """Sums over b x b bins (those at a side the array does not fill hold fewer elements)."""
+    H, W = a.shape
+    pad = np.zeros((-(-H // b) * b, -(-W // b) * b))
+    pad[:H, :W] = a
+    return pad.reshape(pad.shape[0] // b, b, pad.shape[1] // b, b).sum(axis=(1, 3))
+
+
+def _pair_sums(a: np.ndarray) -> np.ndarray:
+    """Sums over the 2 x 2 neighbourhoods of a."""
+    return a[:-1, :-1] + a[1:, :-1] + a[:-1, 1:] + a[1:, 1:]
 
 
 def window_half_width(a_px: float, step_px: float, psf_sigma_px: float, sigma_denoise_px: float) -> int:

@@ -170,19 +170,25 @@ class Renderer:
         raise ValueError(f"contrast must be 'fluorescent' or 'brightfield': {sc.contrast!r}")
 
     # ---- the cell ---------------------------------------------------------------------------
-    def cell_map(self, cell: CellState) -> tuple[int, int, np.ndarray]:
-        """Pixel-integrated, blurred stain map C_px on a patch: (row0, col0, patch)."""
-        ob = self.objective
+    def _patch(self, cell: CellState):
+        """(rho, L, r0, r1, c0, c1): defocus radius, motion and the pixel bounds of the patch
+        that holds the blurred cell (its outline + 4 sigma_psf + rho + |L| / 2 + 3 px)."""
+        ob, p = self.objective, self.p
         rho = ob.defocus_radius(cell.z - self.scene.z_focus)
-        # a blur wider than 3 px makes supersampling pointless: the stain is already smooth
-        s = 1 if rho > 3 * self.p else self.supersample
-        p, h = self.p, self.p / s
         L = (cell.vx * self.exposure, cell.vy * self.exposure)
-        margin = 4 * ob.psf_sigma + rho + 0.5 * math.hypot(*L) + 3 * p
-        half = max(cell.a, cell.b) + margin
+        half = max(cell.a, cell.b) + 4 * ob.psf_sigma + rho + 0.5 * math.hypot(*L) + 3 * p
         col, row = self.to_pixel(cell.x, cell.y)
         c0, c1 = int(math.floor(col - half / p)), int(math.ceil(col + half / p)) + 1
         r0, r1 = int(math.floor(row - half / p)), int(math.ceil(row + half / p)) + 1
+        return rho, L, r0, r1, c0, c1
+
+    def cell_map(self, cell: CellState) -> tuple[int, int, np.ndarray]:
+        """Pixel-integrated, blurred stain map C_px on a patch: (row0, col0, patch)."""
+        ob = self.objective
+        rho, L, r0, r1, c0, c1 = self._patch(cell)
+        # a blur wider than 3 px makes supersampling pointless: the stain is already smooth
+        s = 1 if rho > 3 * self.p else self.supersample
+        h = self.p / s
         # sub-sample centres in object coordinates relative to the cell centre
         xs = self.to_object(c0 - 0.5 + (np.arange((c1 - c0) * s) + 0.5) / s, 0)[0] - cell.x
         ys = self.to_object(0, r0 - 0.5 + (np.arange((r1 - r0) * s) + 0.5) / s)[1] - cell.y
@@ -196,8 +202,11 @@ class Renderer:
         E = self._bg.copy()
         if cell is None:
             return E
-        r0, c0, C = self.cell_map(cell)
         H, W = E.shape
+        _, _, r0, r1, c0, c1 = self._patch(cell)
+        if r1 <= 0 or c1 <= 0 or r0 >= H or c0 >= W:      # the cell's light misses the ROI
+            return E
+        r0, c0, C = self.cell_map(cell)
         rr0, cc0 = max(r0, 0), max(c0, 0)
         rr1, cc1 = min(r0 + C.shape[0], H), min(c0 + C.shape[1], W)
         if rr1 <= rr0 or cc1 <= cc0:
@@ -214,14 +223,49 @@ class Renderer:
     # ---- the sensor -----------------------------------------------------------------------------
     def digitise(self, E: np.ndarray, rng: np.random.Generator | None) -> np.ndarray:
         """Shot noise, read noise, full well and ADC: uint16 DN frame (no noise if rng is None)."""
-        sn = self.sensor
         if rng is None:
-            N = E.copy()
-        else:
-            N = rng.poisson(np.clip(E, 0, None)).astype(float) + rng.normal(0.0, sn.read_noise, E.shape)
+            return self.to_dn(E.copy())
+        N = rng.poisson(np.clip(E, 0, None)).astype(float) + rng.normal(0.0, self.sensor.read_noise, E.shape)
+        return self.to_dn(N)
+
+    def to_dn(self, N: np.ndarray) -> np.ndarray:
+        """Full well and ADC of the collected electrons N (shot and read noise included)."""
+        sn = self.sensor
         N = np.clip(N, 0, sn.full_well)
         DN = np.rint(N / sn.gain + sn.offset)
         return np.clip(DN, 0, 2 ** sn.bits - 1).astype(np.uint16)
+
+    def draw_binned(self, E: np.ndarray, rng: np.random.Generator, b: int):
+        """The electrons of a frame of expectation E summed over b x b bins, drawn without the
+        pixels, and ``pixels()``, which gives the same frame's pixels (uint16 DN, as
+        :meth:`digitise`).  Exact in distribution: a sum of independent Poisson counts is the
+        Poisson count of the summed mean, and given it the counts are multinomial in proportion
+        to E; the read noise of a bin is Normal(0, n sigma^2) over its n pixels, and given its
+        sum S the pixels' are S/n + (w - mean w) with w iid Normal(0, sigma^2) (jointly iid
+        Normal(0, sigma^2) again).  Bins at a side the ROI does not fill hold fewer pixels.
+        Returns (bin sums (rows, cols), pixels)."""
+        H, W = E.shape
+        Hb, Wb = -(-H // b), -(-W // b)
+        Ep = np.zeros((Hb * b, Wb * b))
+        Ep[:H, :W] = np.clip(E, 0, None)
+        lam = Ep.reshape(Hb, b, Wb, b).sum(axis=(1, 3))
+        n = np.full((Hb, Wb), float(b * b))
+        n[-1] = b * (H - (Hb - 1) * b)
+        n[:, -1] *= (W - (Wb - 1) * b) / b
+        counts = rng.poisson(lam)
+        sigma = self.sensor.read_noise
+        S = rng.normal(0.0, sigma * np.sqrt(n))
+
+        def pixels() -> np.ndarray:
+            inside = np.zeros(Ep.shape)
+            inside[:H, :W] = 1.0
+            blocks, inside = (a.reshape(Hb, b, Wb, b).swapaxes(1, 2).reshape(Hb * Wb, b * b) for a in (Ep, inside))
+            lb, nb, cb = lam.ravel(), n.ravel(), counts.ravel()
+            p = np.where(lb[:, None] > 0, blocks / np.where(lb > 0, lb, 1.0)[:, None], inside / nb[:, None])
+            w = rng.normal(0.0, sigma, blocks.shape) * inside
+            N = rng.multinomial(cb, p) + ((S.ravel() - w.sum(axis=1)) / nb)[:, None] * inside + w
+            return self.to_dn(N.reshape(Hb, Wb, b, b).swapaxes(1, 2).reshape(Hb * b, Wb * b)[:H, :W])
+        return counts + S, pixels
 
     def render(self, cell: CellState | None, rng: np.random.Generator | None = None) -> np.ndarray:
         return self.digitise(self.expected(cell), rng)
