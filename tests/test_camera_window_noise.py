@@ -36,10 +36,8 @@ def test_the_window_pixels_have_the_full_frames_noise():
     win = (slice(100, 160), slice(90, 170))
     full, part = [], []
     for _ in range(20):
-        f, done = cam._frame(E, None)
-        assert done is None
-        full.append(f[win].astype(float))
-        g, complete = cam._frame(E, win)
+        full.append(r.digitise(E, cam.rng)[win].astype(float))
+        g, complete = cam._frame(None, win)
         assert not g[0, 0] and g[win].min() > 0      # outside not made yet
         part.append(g[win].astype(float))
     full, part = np.array(full), np.array(part)

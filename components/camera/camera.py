@@ -256,19 +256,18 @@ class Camera(DiscreteComponent):
             hint = (last.x, last.y)
             step = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
             window = window_half_width(last.a, step, r.objective.psf_sigma / r.p, self.p.sigma_denoise)
-        E = r.expected(cell)
         keep = self.last_frames is not None or self.p.keep_every
-        win = analysis_window(E.shape, hint, window)
+        win = analysis_window((r.sensor.height, r.sensor.width), hint, window)
         m = None
         if win is None:                 # the whole ROI: its bin sums first (Prescan)
-            sums, pixels = r.draw_binned(E, self.rng, Prescan.BIN)
+            sums, pixels = r.draw_binned(r.expected(cell), self.rng, Prescan.BIN)
             if self.prescan.fires(sums):
                 frame, complete = pixels(), None
             else:
                 m = Measurement(False, "prescan")
                 frame = pixels() if keep else None
         else:
-            frame, complete = self._frame(E, win)
+            frame, complete = self._frame(cell, win)
         if m is None:
             m = analyse(frame, self.background, polarity=r.polarity, edge_level=self.p.edge_level,
                         psf_sigma_px=r.objective.psf_sigma / r.p, hint=hint, search_window=window,
@@ -286,24 +285,22 @@ class Camera(DiscreteComponent):
         return {"x_meas": float(xo), "y_meas": float(yo), "D_meas": m.D_x, "D_abs": m.D,
                 "a_meas": m.a * r.p, "b_meas": m.b * r.p, "angle_meas": _wrap(-m.angle)}
 
-    def _frame(self, E: np.ndarray, win):
-        """The digitised frame of expected photo-electrons E, and None; or, with an analysis
-        window, the frame with only the window's pixels made (shot and read noise are
-        independent per pixel, so the window's pixels have the same statistics either way) and
-        ``complete()``, which makes the others once (the analysis' fallback, a kept frame).
-        The sensor noise of the full 256 x 240 frame was 22-25 % of a rendered main job."""
+    def _frame(self, cell: CellState | None, win):
+        """The frame of ``cell`` with only the analysis window's pixels rendered and made (shot
+        and read noise are independent per pixel, so the window's pixels have the same
+        statistics either way), and ``complete()``, which makes the others once (the analysis'
+        fallback, a kept frame).  The sensor noise of the full 256 x 240 frame was 22-25 % of a
+        rendered main job."""
         r = self.renderer
-        if win is None:
-            return r.digitise(E, self.rng), None
-        frame = np.zeros(E.shape, np.uint16)
-        frame[win] = r.digitise(E[win], self.rng)
+        frame = np.zeros((r.sensor.height, r.sensor.width), np.uint16)
+        frame[win] = r.digitise(r.expected(cell, win), self.rng)
         done = []
 
         def complete():
             if not done:
-                outside = np.ones(E.shape, bool)
+                outside = np.ones(frame.shape, bool)
                 outside[win] = False
-                frame[outside] = r.digitise(E[outside], self.rng)
+                frame[outside] = r.digitise(r.expected(cell)[outside], self.rng)
                 done.append(True)
         return frame, complete
 

@@ -197,27 +197,29 @@ class Renderer:
         C = blur(C, h, ob.psf_sigma, rho, L)
         return r0, c0, bin_pixels(C, s)
 
-    def expected(self, cell: CellState | None) -> np.ndarray:
-        """Expected photo-electrons per pixel of the ROI."""
-        E = self._bg.copy()
+    def expected(self, cell: CellState | None, region: tuple[slice, slice] | None = None) -> np.ndarray:
+        """Expected photo-electrons per pixel of the ROI, or of its ``region`` (rows, columns)."""
+        H, W = self._bg.shape
+        ra, rb, ca, cb = (0, H, 0, W) if region is None else (region[0].start, region[0].stop,
+                                                              region[1].start, region[1].stop)
+        E = self._bg[ra:rb, ca:cb].copy()
         if cell is None:
             return E
-        H, W = E.shape
         _, _, r0, r1, c0, c1 = self._patch(cell)
-        if r1 <= 0 or c1 <= 0 or r0 >= H or c0 >= W:      # the cell's light misses the ROI
+        if r1 <= ra or c1 <= ca or r0 >= rb or c0 >= cb:      # the cell's light misses the region
             return E
         r0, c0, C = self.cell_map(cell)
-        rr0, cc0 = max(r0, 0), max(c0, 0)
-        rr1, cc1 = min(r0 + C.shape[0], H), min(c0 + C.shape[1], W)
+        rr0, cc0 = max(r0, ra), max(c0, ca)
+        rr1, cc1 = min(r0 + C.shape[0], rb), min(c0 + C.shape[1], cb)
         if rr1 <= rr0 or cc1 <= cc0:
             return E
         Cv = C[rr0 - r0: rr1 - r0, cc0 - c0: cc1 - c0]
         sc, area_t = self.scene, self.p ** 2 * self.exposure
         if sc.contrast == "fluorescent":
             gain = area_t * sc.phi_cell * (self.objective.na / 0.6) ** 2
-            E[rr0:rr1, cc0:cc1] += gain * self._illum[rr0:rr1, cc0:cc1] * Cv
+            E[rr0 - ra:rr1 - ra, cc0 - ca:cc1 - ca] += gain * self._illum[rr0:rr1, cc0:cc1] * Cv
         else:
-            E[rr0:rr1, cc0:cc1] *= (1.0 - sc.k_cell * Cv)
+            E[rr0 - ra:rr1 - ra, cc0 - ca:cc1 - ca] *= (1.0 - sc.k_cell * Cv)
         return E
 
     # ---- the sensor -----------------------------------------------------------------------------
