@@ -104,9 +104,18 @@ def ellipse_stain(X: np.ndarray, Y: np.ndarray, a: float, b: float, angle: float
     F = np.sqrt((u / a) ** 2 + (v / b) ** 2)
     if profile == "sphere":
         return np.sqrt(np.clip(1.0 - F ** 2, 0.0, None))
-    g = np.sqrt((u / a ** 2) ** 2 + (v / b ** 2) ** 2) / np.maximum(F, 1e-12)
-    d = (F - 1.0) / np.maximum(g, 1e-30)
-    return np.clip(0.5 - d / h, 0.0, 1.0)
+    u /= a ** 2                     # in place from here: the same operations, fewer temporaries
+    v /= b ** 2
+    np.square(u, out=u)
+    np.square(v, out=v)
+    u += v
+    g = np.sqrt(u, out=u)
+    g /= np.maximum(F, 1e-12)
+    F -= 1.0
+    d = np.divide(F, np.maximum(g, 1e-30, out=g), out=F)
+    d /= h
+    np.subtract(0.5, d, out=d)
+    return np.clip(d, 0.0, 1.0, out=d)
 
 
 @dataclass
@@ -192,8 +201,7 @@ class Renderer:
         # sub-sample centres in object coordinates relative to the cell centre
         xs = self.to_object(c0 - 0.5 + (np.arange((c1 - c0) * s) + 0.5) / s, 0)[0] - cell.x
         ys = self.to_object(0, r0 - 0.5 + (np.arange((r1 - r0) * s) + 0.5) / s)[1] - cell.y
-        X, Y = np.meshgrid(xs, ys)
-        C = ellipse_stain(X, Y, cell.a, cell.b, cell.angle, h, self.scene.profile)
+        C = ellipse_stain(xs[None, :], ys[:, None], cell.a, cell.b, cell.angle, h, self.scene.profile)
         C = blur(C, h, ob.psf_sigma, rho, L)
         return r0, c0, bin_pixels(C, s)
 
