@@ -70,7 +70,17 @@ a, b = ys["before"], ys["after"]
 both = np.isfinite(a) & np.isfinite(b)
 scale = np.nanmax(np.abs(a), axis=0)
 diff = np.where(both, np.abs(a - b), 0.0).max(axis=0) / np.where(scale > 0, scale, 1.0)
-print(json.dumps({"which": which, "recording": os.path.basename(rec_path), "frames": len(frames),
+extra = {}
+if which == "camera":     # the noise realisations differ where the ROI is drawn binned: compare statistics
+    truth = np.array([[u[0], u[1]] for _, u, _, _ in frames] * 1)
+    for v in classes:
+        y = ys[v]
+        ok = np.isfinite(y[:, 0])
+        extra[v] = {"found": int(ok.sum()),
+                    "rms_x_minus_input_um": float(1e6 * np.sqrt(np.mean((y[ok, 0] - truth[ok, 0]) ** 2))),
+                    "rms_y_minus_input_um": float(1e6 * np.sqrt(np.mean((y[ok, 1] - truth[ok, 1]) ** 2))),
+                    "mean_D_meas": float(np.mean(y[ok, 2]))}
+print(json.dumps({"which": which, **extra, "recording": os.path.basename(rec_path), "frames": len(frames),
                   "cpu_ms_per_frame_before": cpu["before"], "cpu_ms_per_frame_after": cpu["after"],
                   "ratio_per_repeat": [x / y for x, y in zip(cpu["before"], cpu["after"])],
                   "same_nan_pattern": bool(np.array_equal(np.isnan(a), np.isnan(b))),
