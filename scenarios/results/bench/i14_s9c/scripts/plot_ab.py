@@ -1,4 +1,5 @@
-"""PNG of the before / after per-frame CPU (data/ab_replay_*.jsonl, data/ab_camera_frame.jsonl).
+"""PNG of the before / after per-frame CPU (data/ab_replay_*.jsonl, data/ab_window_frames.json and the
+cell-free rows of data/ab_camera_frame.jsonl).
 
     python plot_ab.py          # -> ab_per_frame.png
 """
@@ -24,8 +25,9 @@ for line in (here / "data/ab_camera_frame.jsonl").read_text().splitlines():
     d = json.loads(line)
     if "variant" in d:
         cam[(d["variant"], d["fidelity"])] = d["cpu_ms_per_frame_blocks"]
-for fid, label in (("render", "camera, cell\nin window"), ("render_out_of_view", "camera,\ncell-free frame")):
-    rows.append((label, cam[("before", fid)], cam[("after", fid)]))
+win = json.loads((here / "data/ab_window_frames.json").read_text())
+rows.append(("camera, cell\nin window", win["before_cpu_ms_blocks"], win["after_cpu_ms_blocks"]))
+rows.append(("camera,\ncell-free frame", cam[("before", "render_out_of_view")], cam[("after", "render_out_of_view")]))
 fig, ax = plt.subplots(figsize=(8, 4))
 x = np.arange(len(rows))
 for off, idx, name in ((-0.2, 1, "before"), (0.2, 2, "after")):
