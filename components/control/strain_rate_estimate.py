@@ -26,25 +26,36 @@ Two models, both "the commanded flows through the commissioned device":
 
 * :class:`StrainRateEstimator`: the chip alone, both gaps held at the commissioned bias gap
   (``flow_model_gap``).  Exact while the gaps stay there; it is not exact on a climb.
-* :class:`ValveChipStrainRateEstimator` (``flow_model_valve``; off in the device for now: it
-  costs ~11 ms CPU per 60 fps frame as the gaps drift into new grid cells): the chip with
-  both two-way membrane valves at the bias command, starting as the device does (chip at
-  rest, both tips at rest at the commissioned gap ``flow_model_gap``), common mode (delta = 0), the coupling of
-  components.valve.plant_response: the chamber pressure p_ch loads each tip, m dv/dt =
+* :class:`ValveChipStrainRateEstimator` (``flow_model_valve``): the chip with both two-way
+  membrane valves at the bias command, starting as the device does (chip at rest, both tips
+  at rest at the commissioned gap ``flow_model_gap``), common mode (delta = 0), the coupling
+  of components.valve.plant_response: the chamber pressure p_ch loads each tip, m dv/dt =
   K_f i + F_0 - k x - A_p p_ch (+ contact), the gap g = h0 - x sets the outlet resistance
   (R ~ 1/g^3, thesis 4.3), and the swept flow A_p dx/dt enters the chamber node.  A climb
   raises p_ch, the membranes retract along their slow mode (tau = A_p^2 R_ch / k ~ 13-25 s)
   and the swept volume delays that, but the gaps open by 3.5 um over the 500 fps envelope's
   climb (30.2 -> 33.7 um), the outlet resistance falls and the tubings discharge faster: the
   true e leads the chip-only copy by 6-9 % (scenarios/results/envelope.md, session 8, "the e
-  estimate on a climb", where each part is isolated).  The coupled ODE is nonlinear (the
-  gap in R, the pressure in the gap's balance), so it is linearised, dX/dt = f(X_j) +
-  A_j (X - X_j) + B_j (q - q_j), about points X_j of a grid in flow (ratio 1.05) and held gap
-  (0.1 um; plant_response.held_gap_point: the gaps at that value, every faster mode relaxed,
-  f(X_j) the slow drift), the point chosen each step from the model's own e and gap, and
-  stepped exactly over the frame by the zero-order hold of (q - q_j, 1) (augmented matrix
-  exponential; models and steps cached: a climb visits a few tens of grid points).  On the
-  climb it matches the integrated nonlinear forms to < 0.1 % (tests).
+  estimate on a climb", where each part is isolated).
+
+  The coupled ODE dX/dt = f(X, q) is nonlinear only through the gaps (R(g) and the bilinear
+  G(g) p; at fixed gaps it is affine in the pressures, currents, velocities and flows).  It is
+  stepped by an affine model about a centre (X_c, q_c) where f and e are evaluated exactly,
+
+      dX/dt = f_c + J (X - X_c) + B_q (q - q_c),   e = e_c + c_X . (X - X_c) + c_q . (q - q_c),
+
+  exactly over each frame under the held flows (zero-order hold: X(t + dt) = X_c + Phi (X -
+  X_c) + P B_q (q - q_c) + P f_c, Phi = exp(J dt), P = int_0^dt exp(J s) ds, one augmented
+  matrix exponential per frame length, cached).  One Jacobian J, B_q, c_X, c_q (central
+  differences at the start state) serves the whole run; the centre moves (one evaluation of
+  the nonlinear forms) when a gap has moved RECENTRE_GAP = 0.2 um or e by 10 % since the last
+  centre, and at least once a second.  So the model's error is the Taylor remainder inside that region plus J's mismatch
+  there, not a discretisation of the flow or gap: on the 500 fps climb it stays within 0.5 %
+  of the nonlinear forms integrated by Radau (tests; the chip-only copy is 6-9 % low there),
+  about 80 centres on that climb (~1 ms each) and the per-frame cost of the chip-only copy
+  between them (scenarios/results/envelope.md, session 9).  In a hold the centres are Newton steps
+  towards f = 0, where e is the cross-slot value alpha q / (2 W^2 D) (the outflow equals the
+  inflow).
 
 Assumptions and errors: the valves' differential motion (the control action) changes the
 total outlet resistance only to second order (it is antisymmetric about the bias) and is
@@ -136,11 +147,13 @@ class StrainRateEstimator:
 
 class ValveChipStrainRateEstimator(StrainRateEstimator):
     """e_hat(t) from the commanded flows through the chip with its two membrane valves held at
-    the bias command (the two-way valves' gaps and swept volume included), scheduled on e."""
+    the bias command (the two-way valves' gaps and swept volume included): the nonlinear model
+    stepped by a re-centred affine model with one Jacobian (module docstring)."""
 
-    GRID = 1.05                               # ratio between neighbouring linearisation flows
-    E_MIN = 1.0                               # [1/s] the lowest linearisation point
-    GAP_STEP = 0.1e-6                         # [m] between neighbouring linearisation gaps
+    RECENTRE_GAP = 0.2e-6                     # [m] gap movement that re-centres the affine model
+    RECENTRE_RATIO = 1.1                      # e ratio that re-centres it ...
+    E_FLOOR = 1.0                             # [1/s] ... counted from this floor (the start is at rest)
+    RECENTRE_AGE = 1.0                        # [s] and at least this often (a hold's steady state exact)
 
     def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float, start_gap: float):
         from components.fluidics.chip import ChipNetwork
@@ -149,68 +162,66 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
 
         chip = _parameters(chip_parameters, "flow_model", ChipNetwork)
         valve = _parameters(valve_parameters, "flow_model_valve", MembraneValve)
+        if not start_gap > 0.0:
+            raise ParameterError("flow_model_gap", start_gap, "the valves' gap at the bias must be > 0")
         self.asm = _Assembly(chip, valve, 0.0, 0.0, float(bias_command), True)
         self.chip = self.asm.chip
         self._k = self.chip.output_names().index("strain_rate")
+        self._x = [self.asm.nc + k * self.asm.nv + 1 for k in range(2)]       # the tip positions in X
         self.t = 0.0
         self.q = np.zeros(2)
-        self._models: dict = {}
-        self._X = None
         self.start_gap = float(start_gap)
         self.value = 0.0
+        self._X = None
+        self.recentred = 0
 
-    def _e(self, X: np.ndarray) -> float:
-        xc, xv = self.asm.unpack(X)
-        return float(self.chip.outputs(0.0, xc, self.asm.chip_inputs(xv))[self._k])
+    def _evaluate(self, X: np.ndarray) -> tuple[np.ndarray, float]:
+        """(dX/dt, e) of the coupled nonlinear continuous forms at X under the flows asm.q."""
+        asm = self.asm
+        xc, xv = asm.unpack(X)
+        return asm.evaluate(X, 0.0)[0], float(self.chip.outputs(0.0, xc, asm.chip_inputs(xv))[self._k])
 
-    def _model(self, key: tuple) -> dict:
-        """The linearisation at grid point (j, l): q_main = E_MIN GRID^j / per_flow, both gaps
-        held at l GAP_STEP, every faster mode relaxed (plant_response.held_gap_point)."""
-        from components.valve.plant_response import _jacobians, _scale, held_gap_point
+    def _linearise(self) -> None:
+        """J = df/dX, B_q = df/dq and the output rows de/dX, de/dq at the start (central differences)."""
+        from components.valve.plant_response import _scale
 
-        if key not in self._models:
-            asm, (j, l) = self.asm, key
-            q0 = (self.E_MIN * self.GRID ** j / self.per_flow, 0.0)
-            asm.q = q0
-            X0 = held_gap_point(asm, l * self.GAP_STEP)
-            f0 = asm.evaluate(X0, 0.0)[0]
-            A = _jacobians(asm, X0)[0]
-            n = len(X0)
-            B = np.empty((n, 3))
-            B[:, 2] = f0                          # the slow drift of the held gaps
-            for i in range(2):
-                dq = 1e-4 * q0[0]
-                qp, qm = list(q0), list(q0)
-                qp[i] += dq
-                qm[i] -= dq
-                asm.q = tuple(qp)
-                fp = asm.evaluate(X0, 0.0)[0]
-                asm.q = tuple(qm)
-                fm = asm.evaluate(X0, 0.0)[0]
-                B[:, i] = (fp - fm) / (2 * dq)
-            asm.q = q0
-            h = 1e-4 * np.maximum(np.abs(X0), _scale(asm))
-            row = np.array([(self._e(X0 + h[i] * np.eye(n)[i]) - self._e(X0 - h[i] * np.eye(n)[i])) / (2 * h[i])
-                            for i in range(n)])
-            self._models[key] = dict(X0=X0, q0=np.array(q0), A=A, B=B, row=row, e0=self._e(X0), steps={})
-        return self._models[key]
+        asm, X = self.asm, self._X
+        n = len(X)
+        h = 1e-4 * np.maximum(np.abs(X), _scale(asm))
+        self._J, self._row = np.empty((n, n)), np.empty(n)
+        for j in range(n):
+            d = np.zeros(n)
+            d[j] = h[j]
+            (fp, ep), (fm, em) = self._evaluate(X + d), self._evaluate(X - d)
+            self._J[:, j], self._row[j] = (fp - fm) / (2 * h[j]), (ep - em) / (2 * h[j])
+        self._Bq, self._cq = np.empty((n, 2)), np.empty(2)
+        q0, dq = asm.q, 1e-4 * max(abs(asm.q[0]), 1e-12)
+        for i in range(2):
+            asm.q = tuple(q + (dq if k == i else 0.0) for k, q in enumerate(q0))
+            fp, ep = self._evaluate(X)
+            asm.q = tuple(q - (dq if k == i else 0.0) for k, q in enumerate(q0))
+            fm, em = self._evaluate(X)
+            self._Bq[:, i], self._cq[i] = (fp - fm) / (2 * dq), (ep - em) / (2 * dq)
+        asm.q = q0
+        self._steps = {}
 
-    def _index(self, e: float, X: np.ndarray) -> tuple:
-        gaps = self.asm.chip_inputs(self.asm.unpack(X)[1])[2:4]
-        return (int(round(np.log(max(e, self.E_MIN) / self.E_MIN) / np.log(self.GRID))),
-                int(round(0.5 * float(gaps.sum()) / self.GAP_STEP)))
+    def _recentre(self) -> None:
+        self.asm.q = (float(self.q[0]), float(self.q[1]))
+        f, e = self._evaluate(self._X)
+        self._c = dict(t=self.t, X=self._X.copy(), q=self.q.copy(), f=f, e=e, drive={})
+        self.recentred += 1
 
-    def _step(self, m: dict, dt: float) -> tuple:
-        """(Phi, Gamma) of the ZOH step dt (augmented matrix exponential), cached."""
+    def _step(self, dt: float) -> tuple:
+        """(Phi, Gamma_q, P) = (exp(J dt), P B_q, int_0^dt exp(J s) ds) (augmented exponential), cached."""
         from scipy.linalg import expm
 
-        if dt not in m["steps"]:
-            n = len(m["X0"])
-            M = np.zeros((n + 3, n + 3))
-            M[:n, :n], M[:n, n:] = m["A"] * dt, m["B"] * dt
+        if dt not in self._steps:
+            n = len(self._X)
+            M = np.zeros((2 * n, 2 * n))
+            M[:n, :n], M[:n, n:] = self._J * dt, np.eye(n) * dt
             E = expm(M)
-            m["steps"][dt] = (E[:n, :n], E[:n, n:])
-        return m["steps"][dt]
+            self._steps[dt] = (E[:n, :n], E[:n, n:] @ self._Bq, E[:n, n:])
+        return self._steps[dt]
 
     def advance(self, t: float) -> float:
         """Integrate the model to ``t`` under the flows commanded since the last call."""
@@ -223,11 +234,23 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
             self._X[:asm.nc] = 0.0
             for k in range(2):
                 self._X[asm.nc + k * asm.nv + 1:asm.nc + k * asm.nv + 3] = (asm.valves[k].p.gap_open - self.start_gap, 0.0)
-            self.value = self._e(self._X)
+            self._linearise()
+            self._recentre()
+            self.value = self._c["e"]
         if t > self.t:
-            m = self._model(self._index(self.value, self._X))
-            Phi, Gam = self._step(m, round(t - self.t, 12))
-            self._X = m["X0"] + Phi @ (self._X - m["X0"]) + Gam @ np.append(self.q - m["q0"], 1.0)
+            c = self._c
+            if (t - c["t"] > self.RECENTRE_AGE or np.abs(self._X[self._x] - c["X"][self._x]).max() > self.RECENTRE_GAP
+                    or abs(np.log(max(self.value, self.E_FLOOR) / max(c["e"], self.E_FLOOR))) > np.log(self.RECENTRE_RATIO)):
+                self._recentre()
+                c = self._c
+            dt = round(t - self.t, 12)
+            key = (dt, float(self.q[0]), float(self.q[1]))
+            if key not in c["drive"]:              # the held flows' and the centre's drift's part of the step
+                Phi, Gq, P = self._step(dt)
+                dq = self.q - c["q"]
+                c["drive"][key] = (Phi, Gq @ dq + P @ c["f"], c["e"] + self._cq @ dq)
+            Phi, drive, e0 = c["drive"][key]
+            self._X = c["X"] + Phi @ (self._X - c["X"]) + drive
             self.t = t
-            self.value = float(m["e0"] + m["row"] @ (self._X - m["X0"]))
+            self.value = float(e0 + self._row @ (self._X - c["X"]))
         return self.value
