@@ -143,12 +143,12 @@ STRETCHER = {
                                       "inject_time": "1 s", "capture_timeout": "8 s", "hold_time": "1 s",
                                       "max_position_error": "20 um",
                                       # e from the commanded flows through a copy of the chip model
-                                      # at the commissioned gap, never the true chip.strain_rate.
-                                      # The valve-chip model (flow_model_valve: the sized valve's
-                                      # parameters without initial_*) is exact on a climb but costs
-                                      # ~11 ms CPU per 60 fps frame today (ab_e_estimator.py): off
+                                      # and both valves at the bias (flow_model_valve: the sized
+                                      # valve's parameters without initial_*), never the true
+                                      # chip.strain_rate; flow_model_valve={} is the chip alone
                                       "strain_rate_source": "model", "flow_model": dict(CHIP),
-                                      "flow_model_gap": "${valve_gap}"}},
+                                      "flow_model_gap": "${valve_gap}",
+                                      "flow_model_valve": {k: v for k, v in SIZED_VALVE.items() if not k.startswith("initial_")}}},
     },
     "connections": CONNECTIONS,
     "setup": ["components.device:check_consistency", "components.control.commissioning:commission"],
@@ -163,6 +163,9 @@ def _lumped_assembly() -> dict:
     comps["chip"] = {"type": "components.fluidics.chip:ChipNetwork", "parameters": dict(CHIP)}
     asm["connections"] = [["pump_main.q", "chip.q_main"], ["pump_cell.q", "chip.q_cell"]] + \
         [c for c in CONNECTIONS if not any(ref.startswith("tubing_") for ref in c)]
+    # the assemblies built on this one replace or re-drive the valves, which the valve-chip
+    # e model (the sized voltage-driven membrane valve) would not describe: the chip alone
+    comps["controller"]["parameters"].pop("flow_model_valve")
     return asm
 
 

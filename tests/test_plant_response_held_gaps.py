@@ -7,7 +7,7 @@ static operating point, so the linearisations agree there.
 import numpy as np
 import pytest
 
-from components.valve.plant_response import TWO_WAY_SIZED_VALVE, _Assembly, held_gap_point, linearise
+from components.valve.plant_response import TWO_WAY_SIZED_VALVE, Assembly, held_gap_point, linearise
 
 pytestmark = pytest.mark.slow          # 2-5 s each under load (several linearisations)
 
@@ -26,7 +26,7 @@ def test_at_the_balance_gap_the_hold_is_the_static_operating_point():
 def test_at_held_gaps_the_fast_modes_balance_and_the_tip_drifts_towards_the_new_balance():
     g = linearise(CHIP, TWO_WAY_SIZED_VALVE, q_main=Q_FIRST, bias=BIAS).operating["gap_left"]
     static_high = linearise(CHIP, TWO_WAY_SIZED_VALVE, q_main=Q_HIGH, bias=BIAS)
-    asm = _Assembly(CHIP, TWO_WAY_SIZED_VALVE, Q_HIGH, 0.0, BIAS, True)
+    asm = Assembly(CHIP, TWO_WAY_SIZED_VALVE, Q_HIGH, 0.0, BIAS, True)
     X = held_gap_point(asm, g)
     dX = asm.evaluate(X, 0.0)[0]
     pos = [asm.nc + 1, asm.nc + asm.nv + 1]

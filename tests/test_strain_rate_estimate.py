@@ -40,10 +40,10 @@ UL_MIN = 1e-9 / 60
 
 def _bias_for_gap(q, gap):
     from scipy.optimize import brentq
-    from components.valve.plant_response import _Assembly, operating_point
+    from components.valve.plant_response import Assembly, operating_point
 
     def mean_gap(b):
-        a = _Assembly(CHIP, VALVE, q, 0.0, b, True)
+        a = Assembly(CHIP, VALVE, q, 0.0, b, True)
         return a.chip_inputs(a.unpack(operating_point(a))[1])[2] - gap
     return brentq(mean_gap, 0.3, 1.2, xtol=1e-9)
 
@@ -71,14 +71,14 @@ def test_the_valve_chip_estimate_follows_the_nonlinear_device_on_a_climb():
     valve-chip model must stay within 2 %."""
     from scipy.integrate import solve_ivp
     from components.control.strain_rate_estimate import ValveChipStrainRateEstimator
-    from components.valve.plant_response import _Assembly, operating_point
+    from components.valve.plant_response import Assembly, operating_point
 
     gap = 30.2e-6
     old = StrainRateEstimator(CHIP, gap)
     q_cap = 50.0 / old.per_flow
     bias = _bias_for_gap(q_cap, gap)
     new = ValveChipStrainRateEstimator(CHIP, VALVE, bias, gap)
-    a = _Assembly(CHIP, VALVE, q_cap, 0.0, bias, True)
+    a = Assembly(CHIP, VALVE, q_cap, 0.0, bias, True)
     X = operating_point(a)                    # the device's start: chip at rest, tips at rest at the gap
     X[:a.nc] = 0.0
     for j in range(2):

@@ -42,7 +42,8 @@ What it does each frame (period T = 1 / frame_rate, the camera's)
 
 Strain rate: with ``strain_rate_source: model`` (the device scenarios) e is the online
 estimate of :mod:`components.control.strain_rate_estimate` (the commanded pump flows through
-a copy of the chip model, parameters ``flow_model``, valves at ``flow_model_gap``); the
+a copy of the chip model, parameters ``flow_model``, valves at ``flow_model_gap``; with
+``flow_model_valve``, the device's default, the chip and both membrane valves at the bias); the
 ``strain_rate`` input is then not read (it is for the linear theory loops only).  The
 estimate also feeds the planned flow steps forward into the gain schedule: a level change
 re-designs the law along the chip's predicted response, before the camera sees it.

@@ -157,14 +157,14 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
 
     def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float, start_gap: float):
         from components.fluidics.chip import ChipNetwork
-        from components.valve.plant_response import _Assembly
+        from components.valve.plant_response import Assembly
         from components.valve.valves import MembraneValve
 
         chip = _parameters(chip_parameters, "flow_model", ChipNetwork)
         valve = _parameters(valve_parameters, "flow_model_valve", MembraneValve)
         if not start_gap > 0.0:
             raise ParameterError("flow_model_gap", start_gap, "the valves' gap at the bias must be > 0")
-        self.asm = _Assembly(chip, valve, 0.0, 0.0, float(bias_command), True)
+        self.asm = Assembly(chip, valve, 0.0, 0.0, float(bias_command), True)
         self.chip = self.asm.chip
         self._k = self.chip.output_names().index("strain_rate")
         self._x = [self.asm.nc + k * self.asm.nv + 1 for k in range(2)]       # the tip positions in X
@@ -183,11 +183,11 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
 
     def _linearise(self) -> None:
         """J = df/dX, B_q = df/dq and the output rows de/dX, de/dq at the start (central differences)."""
-        from components.valve.plant_response import _scale
+        from components.valve.plant_response import state_scale
 
         asm, X = self.asm, self._X
         n = len(X)
-        h = 1e-4 * np.maximum(np.abs(X), _scale(asm))
+        h = 1e-4 * np.maximum(np.abs(X), state_scale(asm))
         self._J, self._row = np.empty((n, n)), np.empty(n)
         for j in range(n):
             d = np.zeros(n)

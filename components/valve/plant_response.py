@@ -73,7 +73,7 @@ class LinearPlant:
         return float(g_bal + (gap_start - g_bal) * np.exp(-t / self.slowest_time_constant()))
 
 
-class _Assembly:
+class Assembly:
     """Chip + two valves wired as in hold_and_ramp, evaluated through their continuous forms."""
 
     def __init__(self, chip_parameters, valve_parameters, q_main, q_cell, bias, two_way):
@@ -117,7 +117,7 @@ class _Assembly:
         return np.concatenate([dxc] + dxv), y
 
 
-def operating_point(asm: _Assembly) -> np.ndarray:
+def operating_point(asm: Assembly) -> np.ndarray:
     """Steady state at delta = 0: chip settled for the gaps, valves in static equilibrium.
 
     Both valves are alike, so one gap g solves  K_f i + F_0 = k (h0 - g) + A_p p_chamber(g)  (with
@@ -157,7 +157,7 @@ def operating_point(asm: _Assembly) -> np.ndarray:
     return np.concatenate([chip.x[:asm.nc]] + [valve.x[asm.vs] for valve in valves])
 
 
-def held_gap_point(asm: _Assembly, gap: float) -> np.ndarray:
+def held_gap_point(asm: Assembly, gap: float) -> np.ndarray:
     """The state a hold runs at: both gaps frozen at ``gap``, every faster mode relaxed.
 
     The two-way membrane's slow mode (tip motion against the swept flow through the chamber,
@@ -173,23 +173,24 @@ def held_gap_point(asm: _Assembly, gap: float) -> np.ndarray:
     pos = [asm.nc + k * asm.nv + 1 for k in range(2)]
     X[pos] = asm.valves[0].p.gap_open - gap
     fast = [j for j in range(len(X)) if j not in pos]
-    A = _jacobians(asm, X)[0][np.ix_(fast, fast)]
+    A = jacobians(asm, X)[0][np.ix_(fast, fast)]
     for _ in range(20):
         dX = np.linalg.solve(A, -asm.evaluate(X, 0.0)[0][fast])
         X[fast] += dX
-        if np.all(np.abs(dX) <= 1e-10 * np.maximum(np.abs(X[fast]), _scale(asm)[fast])):
+        if np.all(np.abs(dX) <= 1e-10 * np.maximum(np.abs(X[fast]), state_scale(asm)[fast])):
             break
     return X
 
 
-def _scale(asm: _Assembly) -> np.ndarray:
+def state_scale(asm: Assembly) -> np.ndarray:
+    """The states' scales (finite-difference steps, convergence): 1 mPa, 1 uA, 0.1 nm, 1 nm/s, 1 nA s."""
     return np.concatenate([np.full(asm.nc, 1e-3)] + [np.array([1e-6, 1e-10, 1e-9, 1e-9])[:asm.nv]] * 2)
 
 
-def _jacobians(asm: _Assembly, X0: np.ndarray):
+def jacobians(asm: Assembly, X0: np.ndarray):
     """(A, B, C, D) of the coupled continuous forms at X0, by central differences."""
     y0 = asm.evaluate(X0, 0.0)[1]
-    h = 1e-4 * np.maximum(np.abs(X0), _scale(asm))
+    h = 1e-4 * np.maximum(np.abs(X0), state_scale(asm))
     n = len(X0)
     A = np.empty((n, n))
     C = np.empty((len(y0), n))
@@ -211,10 +212,10 @@ def linearise(chip_parameters: dict | None = None, valve_parameters: dict | None
               two_way: bool = True, held_gap: float | None = None) -> LinearPlant:
     """The linear plant about the steady state at ``bias`` (see the module docstring), or with
     ``held_gap``: about the hold's state with both gaps frozen there (:func:`held_gap_point`)."""
-    asm = _Assembly(chip_parameters, valve_parameters, q_main, q_cell, bias, two_way)
+    asm = Assembly(chip_parameters, valve_parameters, q_main, q_cell, bias, two_way)
     X0 = operating_point(asm) if held_gap is None else held_gap_point(asm, held_gap)
     f0 = asm.evaluate(X0, 0.0)[0]
-    A, B, C, D = _jacobians(asm, X0)
+    A, B, C, D = jacobians(asm, X0)
     v = asm.valves[0]
     per = "A" if v.drive.mode == "current" else "V"
     gaps = asm.chip_inputs(asm.unpack(X0)[1])[2:4]
@@ -226,7 +227,7 @@ def linearise(chip_parameters: dict | None = None, valve_parameters: dict | None
     return LinearPlant(A, B, C, D, operating, per, v.drive.gain())
 
 
-def _chip_state(asm: _Assembly, X) -> tuple:
+def _chip_state(asm: Assembly, X) -> tuple:
     xc, xv = asm.unpack(X)
     return xc, asm.chip_inputs(xv)
 
@@ -242,7 +243,7 @@ def simulate_sine(chip_parameters: dict | None, valve_parameters: dict | None, f
     The last two cycles are fitted with offset + trend + sin + cos (least squares).
     """
     vp = dict(valve_parameters or {}, dac_update_rate=0.0)
-    asm = _Assembly(chip_parameters, vp, q_main, q_cell, bias, two_way=True)
+    asm = Assembly(chip_parameters, vp, q_main, q_cell, bias, two_way=True)
     operating_point(asm)
     for v in asm.valves:
         v.x[4:8] = 0.0

@@ -1,6 +1,6 @@
 """Session 8e isolation: the e estimate's bias on the 500 fps climb, one change at a time.
 
-The chip + both two-way valves at the bias (components.valve.plant_response._Assembly: their
+The chip + both two-way valves at the bias (components.valve.plant_response.Assembly: their
 nonlinear continuous forms, delta = 0, integrated by Radau) on the envelope's climb for
 `one_run.py 500 181 0.7 --capture-eT 0.1` (capture flow e = 50 1/s, levels 2.05038 / 3.14826 /
 4.834 uL/min held 0.4 / 0.4 / 3 s), against an estimator driven by the same commanded flows.
@@ -12,7 +12,7 @@ import json, sys
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
-from components.valve.plant_response import _Assembly, operating_point
+from components.valve.plant_response import Assembly, operating_point
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.fluidics.chip import ChipNetwork
 
@@ -28,7 +28,7 @@ T_CAP = 1.0                         # held at the capture flow from rest, as aft
 levels = [(q_cap, T_CAP), (2.05038 * uLmin, 0.4), (3.14826 * uLmin, 0.4), (4.834 * uLmin, 3.0)]
 
 def make(q, bias, two_way):
-    return _Assembly(CHIP, VALVE, q, 0.0, bias, two_way)
+    return Assembly(CHIP, VALVE, q, 0.0, bias, two_way)
 
 def gap_at(q, bias):
     a = make(q, bias, True); X = operating_point(a)

@@ -16,7 +16,7 @@ from test_strain_rate_estimate import CHIP, UL_MIN, VALVE, _bias_for_gap  # noqa
 
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator  # noqa: E402
 from components.fluidics.chip import ChipNetwork  # noqa: E402
-from components.valve.plant_response import _Assembly, operating_point  # noqa: E402
+from components.valve.plant_response import Assembly, operating_point  # noqa: E402
 
 gap = 30.2e-6
 chip_only = StrainRateEstimator(CHIP, gap)
@@ -27,7 +27,7 @@ for r_gap, ratio in ((0.1e-6, 1.05), (0.2e-6, 1.1), (0.5e-6, 1.25)):
     est = ValveChipStrainRateEstimator(CHIP, VALVE, bias, gap)
     est.RECENTRE_GAP, est.RECENTRE_RATIO = r_gap, ratio
     ests[f"valve_chip_{r_gap * 1e6:.1f}um_{ratio}"] = est
-a = _Assembly(CHIP, VALVE, q_cap, 0.0, bias, True)
+a = Assembly(CHIP, VALVE, q_cap, 0.0, bias, True)
 X = operating_point(a)
 X[:a.nc] = 0.0
 for j in range(2):
