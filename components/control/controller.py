@@ -30,6 +30,13 @@ What it does each frame (period T = 1 / frame_rate, the camera's)
      (:func:`components.control.tuning.choose_lqg_weight`).  The limit +-delta_max is
      applied before the command enters the history, so the predictor knows the clipped
      command and nothing winds up (no integrator: the offset b is the filter's);
+   * ``robust``: a fixed-order controller D(lam) G delta = -N(lam) y outside the LQG family
+     (integral action trims b), searched for the least noise gain among designs stable for
+     every true/model gain in [0.7, 1.3] (:mod:`components.control.robust_law`), scheduled on
+     e (``robust_schedule``, or the tuning file's ``robust_schedules`` at this frame rate);
+     y is the measured centroid of the frame (the tracker's prediction when none was
+     associated); run as a recursion on the measured y and the APPLIED (clipped) commands,
+     so nothing winds up; it works in G delta, so a change of G with the level is fed forward;
    * ``off``: no control (the bench's situation before its Simulink loop worked, 5.1.4).
    The differential command is limited to +-delta_max and applied around the bias:
    command_left = bias + delta/2, command_right = bias - delta/2, each clipped to
@@ -81,6 +88,7 @@ from components.control.design_plant import (PlantDesign, actuator_equilibrium, 
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
+from components.control.robust_law import N_DEN, N_NUM, RobustLaw
 from components.control.tuning import schedule_row_at
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
@@ -108,7 +116,7 @@ class TrackerController(DiscreteComponent):
         # ---- timing and plant model ----
         parameter("frame_rate", "Hz", 60.0, "controller rate = camera frame rate (thesis 4.3.6)", min=1e-3, max=1e5),
         parameter("latency", "s", 1.0 / 60.0, "camera latency exposure->available, design value", min=0.0, max=1.0),
-        parameter("law", "", "pid", "pid | lqr | lqg | off", type="string"),
+        parameter("law", "", "pid", "pid | lqr | lqg | robust | off", type="string"),
         parameter("plant_gain", "m/V", 20e-6, "G = dxs/ddelta about the bias (linearise_device)", min=-1.0, max=1.0),
         parameter("plant_gain_schedule", "", [], "[{strain_rate, plant_gain}]: G against e (commissioning: "
                   "the two-way plant's G falls with the flow); empty = plant_gain at every e", type="string"),
@@ -137,6 +145,12 @@ class TrackerController(DiscreteComponent):
                   "gain error and delta_max", min=0.0, max=100.0),
         parameter("lqg_schedule", "", [], "[{strain_rate, u_ref, q_bias, q_position}] from cosim "
                   "tune-controller (the filter's noise and the weight, log-interpolated in e)", type="string"),
+        parameter("robust_schedule", "", [], "[{strain_rate, coefficients}] of the robust law (cosim "
+                  "tune-controller --law robust; default: the tuning file's, at this frame rate)", type="string"),
+        parameter("robust_q_bias", "m^2/s", 1e-9, "robust law: the tracker's offset random walk (b "
+                  "absorbs the command's effect under a gain error, ~(0.3 x 3 um)^2 per frame at e T 0.75; "
+                  "with q_bias 1e-11 the linear loop loses the track, COVARIANCE, at gain x0.7 and x1.3)",
+                  min=1e-14, max=1e-5),
         parameter("gain_error", "", 0.3, "lqg weight choice: robust to plant gain x(1 +- this)", min=0.0, max=0.95),
         # ---- strain rate ----
         parameter("strain_rate_source", "", "input", "input | model (commanded flows through flow_model)",
@@ -201,10 +215,22 @@ class TrackerController(DiscreteComponent):
         self.sample_period = 1.0 / p.frame_rate
         self._schedule = p.pid_schedule
         self._lqg_schedule = p.lqg_schedule
+        self._robust_schedule = p.robust_schedule
         if p.tuning:
             self._load_tuning(p.tuning)
-        if p.law not in ("pid", "lqr", "lqg", "off"):
-            raise ParameterError("law", p.law, "must be pid, lqr, lqg or off")
+        if p.law not in ("pid", "lqr", "lqg", "robust", "off"):
+            raise ParameterError("law", p.law, "must be pid, lqr, lqg, robust or off")
+        self.robust = None
+        if p.law == "robust":
+            try:
+                self.robust = RobustLaw(self._robust_schedule)
+            except (TypeError, KeyError, ValueError) as exc:
+                raise ParameterError("robust_schedule", str(self._robust_schedule)[:40],
+                                     f"the robust law needs [{{strain_rate, coefficients}}] at {p.frame_rate:g} fps "
+                                     f"(cosim tune-controller --law robust): {exc}") from None
+            if self.robust.table.ndim != 2 or self.robust.table.shape[1] != N_NUM + N_DEN:
+                raise ParameterError("robust_schedule", str(self._robust_schedule)[:40],
+                                     f"needs rows of {N_NUM + N_DEN} coefficients at {p.frame_rate:g} fps")
         if p.strain_rate_source not in ("input", "model"):
             raise ParameterError("strain_rate_source", p.strain_rate_source, "must be input or model")
         self.e_model = None
@@ -250,6 +276,7 @@ class TrackerController(DiscreteComponent):
         self.saturated = False
         self.last_t_meas = -math.inf
         self._pending = None             # a look-ahead frame (see sample)
+        self._y_frame = 0.0              # the position this frame shows (robust law)
         self._lqr_cache = {}
         self._lqg_cache = {}
         self.e_used = 0.0
@@ -271,6 +298,9 @@ class TrackerController(DiscreteComponent):
         tuned_T = float((data.get("design") or {}).get("frame_period", self.sample_period))
         if "lqg_schedule" in ctrl and math.isclose(tuned_T, self.sample_period, rel_tol=1e-3):
             self._lqg_schedule = ctrl["lqg_schedule"]      # designed for this frame period only
+        robust = (ctrl.get("robust_schedules") or {}).get(f"{self.p.frame_rate:g}")
+        if robust and not self.p.robust_schedule:
+            self._robust_schedule = robust        # designed for this frame rate only
         for key in ("lqr_x_ref", "lqr_u_ref"):
             if key in ctrl:
                 setattr(self.p, key, float(ctrl[key]))
@@ -286,6 +316,8 @@ class TrackerController(DiscreteComponent):
         q_bias, q_position = self.p.q_bias, self.p.q_position
         if self.p.law == "lqg" and self._lqg_schedule:
             _, q_bias, q_position = self._scheduled(e)
+        elif self.p.law == "robust":
+            q_bias = self.p.robust_q_bias
         Qc = np.zeros((n, n))
         Qc[0, 0] = q_position
         Qc[n - 1, n - 1] = q_bias
@@ -382,6 +414,9 @@ class TrackerController(DiscreteComponent):
             if ki > 0.0:    # back-calculation, tracking time 1/e
                 self.integral += (T * e) * (sat - raw) * G / (ki * e)
             return raw, sat
+        if p.law == "robust":
+            raw = self.robust.command(self._y_frame, e, G * self.delta) / G
+            return raw, float(np.clip(raw, -p.delta_max, p.delta_max))
         if p.law == "lqg":
             K, _ = self._lqg(e)
             w_pred = self.tracker.kx.propagate(w, self._segments(self.tracker.t, t))
@@ -430,15 +465,24 @@ class TrackerController(DiscreteComponent):
             t_exp = t_k - p.latency
         if tr.kx is None or tr.t is None or t_exp >= tr.t:
             segs = self._segments(tr.t, t_exp) if tr.t is not None else None
-            tr.step(t_exp, new, xm, ym, e, segs)
+            used = tr.step(t_exp, new, xm, ym, e, segs)
+        else:
+            used = False
+        # the position this frame shows: the associated centroid, else the tracker's prediction
+        self._y_frame = xm if used and new else (float(tr.kx.x[0]) if tr.kx is not None else 0.0)
         raw = sat = 0.0
-        if self.sup.control_enabled and tr.active and tr.confirmed and p.law != "off":
+        law_on = self.sup.control_enabled and tr.active and tr.confirmed and p.law != "off"
+        if law_on:
             raw, sat = self._law(t_k, e)
         self.saturated = abs(raw) > p.delta_max
         self.sup.step(t_k, tracker=tr, strain_rate=e_in, D_meas=D if found > 0.5 else None,
                       saturated=self.saturated, found=found > 0.5)
         if self.sup.phase == Phase.LOST:
             sat = 0.0
+        if self.robust is not None and law_on:       # the applied command enters the law's history
+            self.robust.applied(self._gain(e) * sat)
+        elif self.robust is not None:
+            self.robust.reset()
         self.delta = sat
         if self.e_model is not None:
             self.e_model.command(self.sup.q_main, self.sup.q_cell)

@@ -105,14 +105,16 @@ class Plan:
 
     def bracket(self, fps: float, law: str) -> tuple[float, float]:
         """[lo, hi] of the bisection: lo the tuner's robust linearised limit of ``law`` at its
-        frame period, as e T (the delay sets the scale), hi = top_eT / T; without a tuned
-        limit (or above hi) lo = the capture strain rate."""
+        frame period, as e T (the delay sets the scale; the robust law: its schedule's limit at
+        this frame rate), hi = top_eT / T; without a tuned limit (or above hi) lo = the
+        capture strain rate."""
         T = 1.0 / fps
         if self.args.bracket:
             return tuple(self.args.bracket)
         lo, hi = self.args.capture_eT / T, self.args.top_eT / T
-        eT = self.tuned.get(law)
-        return (eT / T if eT and lo < eT / T < hi else lo), hi
+        e_tuned = self.tuned.get("robust", {}).get(f"{fps:g}", 0.0) if law == "robust" else \
+            (self.tuned.get(law) or 0.0) / T
+        return (e_tuned if lo < e_tuned < hi else lo), hi
 
     def q_of(self, e: float) -> str:
         return f"{e / self.per_flow * 60e9:.6g} uL/min"
@@ -142,7 +144,8 @@ class Plan:
 
 def _tuned_limits(scenario: Path, tuning: str) -> dict:
     """{law: e T} of the robust linearised limits in the controller's tuning file (limits of
-    ``cosim tune-controller``, at its design frame period); {} without one."""
+    ``cosim tune-controller``, at its design frame period), and "robust": {fps: e [1/s]} of
+    the robust law's schedules; {} without a file."""
     import yaml
 
     f = next((c for c in (scenario.parent / tuning, Path(__file__).resolve().parents[2] / tuning)
@@ -153,7 +156,8 @@ def _tuned_limits(scenario: Path, tuning: str) -> dict:
     T = float((data.get("design") or {}).get("frame_period", 0.0))
     lim = data.get("limits") or {}
     return {law: float(lim[f"{law}_max_strain_rate"]) * T for law in ("pid", "lqr", "lqg")
-            if T > 0 and f"{law}_max_strain_rate" in lim} | ({"frame_period": T} if T > 0 else {})
+            if T > 0 and f"{law}_max_strain_rate" in lim} | ({"frame_period": T} if T > 0 else {}) | \
+        {"robust": {k: float(v) for k, v in (lim.get("robust_max_strain_rate") or {}).items()}}
 
 
 def case_held(case: dict, steps: int) -> bool:
@@ -342,9 +346,9 @@ def cmd_envelope(args) -> int:
             if len(args.bracket) != 2 or args.bracket[0] >= args.bracket[1]:
                 raise ScenarioError("--bracket", ",".join(map(str, args.bracket))[:40], "LO,HI with LO < HI")
         args.laws = [v.strip() for v in args.laws.split(",") if v.strip()]
-        bad = [v for v in args.laws if v not in ("pid", "lqr", "lqg")]
+        bad = [v for v in args.laws if v not in ("pid", "lqr", "lqg", "robust")]
         if bad or not args.laws:
-            raise ScenarioError("--laws", ",".join(bad)[:40], "laws are pid, lqr, lqg")
+            raise ScenarioError("--laws", ",".join(bad)[:40], "laws are pid, lqr, lqg, robust")
         if args.camera not in ("render", "ideal"):
             raise ScenarioError("--camera", args.camera[:20], "render or ideal")
         plan = Plan(scenario, args)
@@ -380,7 +384,7 @@ def register_cli(subparsers) -> None:
     p = subparsers.add_parser("envelope", help="highest strain rate held at constant e per frame rate and law")
     p.add_argument("scenario", help="a full-device scenario with a TrackerController (e.g. hold_and_ramp.yaml)")
     p.add_argument("--fps", default="15,60,500,1000", help="frame rates, comma-separated")
-    p.add_argument("--laws", default="lqg", help="control laws, comma-separated (pid, lqr, lqg)")
+    p.add_argument("--laws", default="lqg", help="control laws, comma-separated (pid, lqr, lqg, robust)")
     p.add_argument("--gain-factors", default="1.0,0.7,1.3", help="true / model plant gain cases, nominal first")
     p.add_argument("--hold", type=float, default=5.0, help="hold at the test level [s]")
     p.add_argument("--steps", type=int, default=3, help="constant-level steps from capture to the test level")

@@ -24,7 +24,10 @@
   margins (the range of plant-gain factors that stay stable) reported, and its robust limit;
 
 and writes ``scenarios/tuned/<name>.yaml`` that the controller reads (parameter
-``tuning``).  It also reports the highest holdable strain rate against the camera frame
+``tuning``).  With ``--law robust`` it only adds (or replaces) the robust fixed-order law's
+schedule at the frame rate (``controller.robust_schedules[fps]``,
+:mod:`components.control.robust_law`, e T 0.1..0.87 on the commissioned gain schedule) and
+its robust limit (``limits.robust_max_strain_rate[fps]``), keeping the rest of the file.  It also reports the highest holdable strain rate against the camera frame
 rate (15, 60, 500, 1000 fps, latency one frame): the largest e for which some gains
 stabilise the loop for all gain factors, found by bisection, with and without the actuator
 lags (which tells whether the camera or the valve/hydraulics limits).  Reference limit:
@@ -39,6 +42,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -578,9 +582,53 @@ def tune(design: PlantDesign, gain_factors=GAIN_FACTORS, e_grid=None, log=print,
                 lqg_max_strain_rate=e_lqg)
 
 
+def robust_schedule(design: PlantDesign, delta_max: float, gain_factors=GAIN_FACTORS, gain_at=None,
+                    eT_range=(0.1, 0.87), n: int = 10, log=print) -> dict:
+    """The robust law's schedule at the design's frame rate (:func:`components.control.robust_law.schedule`,
+    e T in ``eT_range``, holding [min, max] of the gain factors) and its robust limit: the
+    highest row whose own design and interpolated midpoints below it hold the interval."""
+    from components.control.robust_law import schedule
+
+    T = design.frame_period
+    k = (min(gain_factors), max(gain_factors))
+    rows = schedule(design, delta_max, eT_range[0] / T, eT_range[1] / T, n=n, gain_at=gain_at, k_range=k, log=log)
+    top = 0.0
+    for r in rows:
+        if not (r["feasible"] and r["gain_interval"][0] <= k[0] and r["gain_interval"][1] >= k[1]):
+            break
+        top = r["strain_rate"]
+    return dict(rows=rows, max_strain_rate=top)
+
+
+def _run_robust(args, design, name, params, delta_max, factors) -> int:
+    """tune-controller --law robust: add the robust schedule at this frame rate to the tuned YAML."""
+    from components.control.design_plant import gain_schedule
+
+    fps = 1.0 / design.frame_period
+    print(f"tune-controller {name} --law robust: {fps:g} fps, d = {design.latency * 1e3:.2f} ms, gain factors {factors}")
+    res = robust_schedule(design, delta_max, factors, gain_schedule(params.get("plant_gain_schedule"), design.plant_gain),
+                          eT_range=(args.robust_eT_lo, args.robust_eT_top))
+    out = Path(args.out) if args.out else Path(args.scenario).resolve().parent / "tuned" / f"{name}.yaml"
+    doc = yaml.safe_load(out.read_text()) if out.is_file() else dict(scenario=str(args.scenario))
+    ctrl = doc.setdefault("controller", {})
+    ctrl.setdefault("robust_schedules", {})[f"{fps:g}"] = res["rows"]
+    doc.setdefault("limits", {}).setdefault("robust_max_strain_rate", {})[f"{fps:g}"] = round(res["max_strain_rate"], 3)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(yaml.safe_dump(doc, sort_keys=False))
+    print(f"  robust limit {res['max_strain_rate']:.2f} 1/s at {fps:g} fps; wrote {out}")
+    return 0
+
+
 def run(args) -> int:
     from cosim.units import parse_quantity
 
+    if args.law not in ("all", "robust"):
+        print(f"error: --law = {args.law[:20]}: all or robust", file=sys.stderr)
+        return 2
+    if not 0.0 < args.robust_eT_lo < args.robust_eT_top < 4.0:
+        print(f"error: --robust-eT-lo, --robust-eT-top = {args.robust_eT_lo}, {args.robust_eT_top}: "
+              "0 < LO < TOP < 4", file=sys.stderr)
+        return 2
     design, name, params = design_from_scenario(Path(args.scenario))
     delta_max = parse_quantity(str(params.get("delta_max", "2 V")), "V")
     if args.frame_rate:
@@ -592,6 +640,8 @@ def run(args) -> int:
     if not factors or not all(0.0 < f < 10.0 for f in factors) or 1.0 not in factors:
         print(f"error: --gain-factors = {args.gain_factors[:40]}: positive numbers below 10, including 1")
         return 2
+    if args.law == "robust":
+        return _run_robust(args, design, name, params, delta_max, factors)
     print(f"tune-controller {name}: T = {design.frame_period * 1e3:.2f} ms, d = {design.latency * 1e3:.2f} ms, "
           f"G = {design.plant_gain * 1e6:.3g} um/V, tau_valve {design.tau_valve * 1e3:.3g} ms, "
           f"tau_hydraulic {design.tau_hydraulic * 1e3:.3g} ms, gain factors {factors}")
@@ -635,6 +685,10 @@ def register_cli(subparsers) -> None:
     p.add_argument("--gain-factors", default=",".join(f"{f:g}" for f in GAIN_FACTORS),
                    help="true / model plant-gain factors every design must be stable for (comma-separated, "
                    "with 1): the uncertainty plus the device's own model error")
+    p.add_argument("--law", default="all", help="all: PID, LQR, LQG (rewrites the file); robust: add the robust "
+                   "law's schedule at this frame rate to the tuned YAML (the rest kept)")
+    p.add_argument("--robust-eT-lo", type=float, default=0.1, help="robust schedule: lowest e T")
+    p.add_argument("--robust-eT-top", type=float, default=0.87, help="robust schedule: highest e T")
     p.set_defaults(func=run)
 
 

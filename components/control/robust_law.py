@@ -1,0 +1,289 @@
+"""A fixed-order robust controller for the delayed saddle: the ``robust`` law (issue 16).
+
+Why outside the LQG family
+--------------------------
+The predictor LQG has three knobs (a weight, two filter intensities) and uses the model
+gain in both the filter and the predictor; on the delayed saddle it holds the plant-gain
+interval [0.82, 1.19] at e T = 0.83 (60 fps, 50 1/s), where a searched third-order
+controller holds [0.7, 1.3] (scenarios/results/envelope/s8_noise_margin.py).  The ceiling
+for ANY LTI controller is e T = 0.937 (:mod:`components.control.gain_margin_bound`).
+
+Plant (the same model the LQG uses, :mod:`components.control.design_plant`)
+-------------------------------------------------------------------------
+Input s = G delta [m], the commanded stagnation-point displacement (G = d xs / d delta,
+commissioned against e: the law works in s, so a change of G with the flow level is fed
+forward as 1/G); output y_k = x(t_k - d), the position the frame arriving at t_k shows.
+The saddle dx/dt = e (x - a_n - b), the valve/hydraulic lag chain a, ZOH and the latency d,
+sampled exactly (:func:`components.control.gain_margin_bound.sampled_plant`):
+P(lam) = n_P(lam) / d_P(lam) in lam = 1/z, d_P(0) = 1.
+
+Controller
+----------
+    D(lam) s_k = -N(lam) y_k,    D = (1 - lam)(1 + a_1 lam + .. + a_na lam^na),
+                                 N = c_0 + c_1 lam + .. + c_nb lam^nb,
+
+(lam the one-frame delay).  The factor (1 - lam) is integral action: the unknown
+stagnation offset b (xs = a_n + b) is trimmed to zero position error.  For a true gain
+k x the model's the closed-loop characteristic polynomial is chi_k = d_P D + k n_P N; the
+loop is stable iff chi_k has no root in the closed unit disk of lam.
+
+Design (:func:`design`): minimise the worst noise gain ||T_k||_2 over k = k_lo, 1, k_hi
+(T_k = kPC/(1 + kPC): the position RMS per unit of white centroid noise with the true gain
+k x the model's, sigma_x = sigma ||T_k||_2; at k = 1 alone the optimum sits with lightly
+damped poles at the interval's ends, 6 um RMS at k = 0.7 in a 0.3 um noise linear loop at
+e T 0.75, 1.5 um at k = 1) subject to
+
+* robust stability: the spectral radius (largest |z| root) of chi_k below ``rho`` (0.99) for every
+  k of a grid on [k_lo, k_hi] (default 0.7..1.3, 13 points; the final design's exact
+  interval is then computed from the unit-circle crossings, :func:`gain_interval`);
+* the command limit: 3 sigma ||C/(1+kPC)||_2 / |G| below delta_max (worst k) (noise alone must not
+  saturate the command).
+
+Search: scipy Nelder-Mead on the penalised cost (infeasible designs cost 100 + the worst
+radius, so the search first finds a robustly stable one), multi-start (the start and
+``starts`` random perturbations of it; one when continuing from a feasible design) and by
+continuation in e T: each e starts from the
+design at the previous e, from a low-e PI start.  Why not CasADi/IPOPT: the constraint is
+a spectral radius of polynomials of degree ~9 (non-smooth where roots coalesce, which is
+where the minimax optimum sits); derivative-free search over 7 coefficients at ~1 ms per
+evaluation is cheap and does not need smooth constraints.  The search is local: the result
+is an upper bound on this order's least noise gain.
+
+Anti-windup (the command limit): the law is run as a recursion on the histories of the
+measured y and of the APPLIED (clipped) s,
+
+    s_k = -sum_{i=0..nb} c_i y_{k-i} - sum_{i=1..na+1} d_i s^sat_{k-i},
+
+(d_i the coefficients of D).  Unsaturated it is the linear controller; saturated, its
+output is a fixed linear combination of the last few measured positions and applied
+commands, all bounded, so there is no state that can wind up (Astrom's anti-windup with
+the observer polynomial 1; Astrom & Wittenmark, "Computer-Controlled Systems", sec. 9.4).
+
+Scheduling on e: designs on a log grid of e (continuation), the coefficients
+interpolated linearly in log e between rows (:func:`coefficients_at`); interpolation of
+coefficients does not by itself keep stability, so the interpolated design is checked at
+every interval's log-midpoint for the gain interval and a row is inserted where it fails
+(:func:`schedule`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.polynomial import polynomial as npoly
+from scipy.optimize import minimize
+from scipy.signal import lfilter, ss2tf
+
+from components.control.design_plant import PlantDesign, saddle_actuator_model
+
+N_NUM = 4        # c_0..c_3
+N_DEN = 3        # a_1..a_3 (besides the integrator)
+TH = np.exp(1j * np.linspace(0.0, math.pi, 4001))
+
+
+def plant_polynomials(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
+    """(n_P, d_P) ascending in lam of s -> y (G = 1: s in metres), d_P(0) = 1."""
+    from components.control.gain_margin_bound import sampled_plant
+
+    A, B = saddle_actuator_model(design.strain_rate, 1.0, design.lags)
+    F, Gu, H = sampled_plant(A, B, design.frame_period, design.latency)
+    num, den = ss2tf(F, Gu, H, np.zeros((1, 1)))
+    num, den = np.real(num[0]), np.real(den)       # descending in z = ascending in lam
+    num[np.abs(num) < 1e-12 * np.max(np.abs(num))] = 0.0
+    return num / den[0], den / den[0]
+
+
+def controller_polynomials(p) -> tuple[np.ndarray, np.ndarray]:
+    """(N, D) ascending in lam from p = (c_0..c_nb, a_1..a_na)."""
+    p = np.asarray(p, float)
+    N = p[:N_NUM]
+    D = npoly.polymul([1.0, -1.0], np.concatenate([[1.0], p[N_NUM:]]))
+    return N, D
+
+
+def characteristic(plant, p, k: float = 1.0) -> np.ndarray:
+    nP, dP = plant
+    N, D = controller_polynomials(p)
+    return npoly.polyadd(npoly.polymul(dP, D), k * npoly.polymul(nP, N))
+
+
+def radius(plant, p, k: float = 1.0) -> float:
+    """Largest |z| of the closed-loop poles (z = 1/lam roots of chi_k)."""
+    c = np.trim_zeros(characteristic(plant, p, k), "b")
+    return float(np.max(np.abs(np.roots(c)))) if len(c) > 1 else 0.0
+
+
+def _h2(num, den, n: int = 600) -> float:
+    """||num/den||_2 in lam (den(0) = 1) from the first n samples of the impulse response
+    (the designs' poles are within rho = 0.99: the energy left after 600 samples is 0.99^1200 = 6e-6 of the first's)."""
+    m = max(len(num), len(den))
+    imp = np.zeros(n)
+    imp[0] = 1.0
+    return float(math.sqrt(np.sum(lfilter(np.pad(num, (0, m - len(num))), np.pad(den, (0, m - len(den))), imp) ** 2)))
+
+
+def radii(plant, p, ks) -> np.ndarray:
+    """radius for every k of ks (one batched eigenvalue call on the companion matrices)."""
+    nP, dP = plant
+    N, D = controller_polynomials(p)
+    a, b = npoly.polymul(dP, D), npoly.polymul(nP, N)
+    m = max(len(a), len(b))
+    a, b = np.pad(a, (0, m - len(a))), np.pad(b, (0, m - len(b)))
+    c = a[None, :] + np.asarray(ks, float)[:, None] * b[None, :]      # ascending in lam
+    c = c / c[:, :1]
+    n = m - 1
+    comp = np.zeros((len(ks), n, n))
+    comp[:, 0, :] = -c[:, 1:]
+    comp[:, 1:, :-1] = np.eye(n - 1)
+    return np.max(np.abs(np.linalg.eigvals(comp)), axis=1)
+
+
+def noise_gains(plant, p, k: float = 1.0) -> tuple[float, float]:
+    """(||T_k||_2, ||C/(1+kPC)||_2), T_k = kPC/(1+kPC): the position and command (s, metres)
+    RMS per unit centroid noise with the true gain k x the model's."""
+    nP, dP = plant
+    N, D = controller_polynomials(p)
+    chi = characteristic(plant, p, k)
+    return _h2(k * npoly.polymul(nP, N), chi), _h2(npoly.polymul(dP, N), chi)
+
+
+def gain_interval(plant, p) -> tuple[float, float]:
+    """[k_lo, k_hi] around 1 of the true/model gain factors the loop is stable for (from the
+    unit-circle crossings of chi_k = d_P D + k n_P N); (nan, nan) if unstable at k = 1."""
+    if radius(plant, p) >= 1.0:
+        return math.nan, math.nan
+    nP, dP = plant
+    N, D = controller_polynomials(p)
+    ratio = npoly.polyval(TH, npoly.polymul(dP, D)) / npoly.polyval(TH, npoly.polymul(nP, N))
+    im = ratio.imag
+    cross = np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]
+    w = im[cross] / (im[cross] - im[cross + 1])
+    ks = np.concatenate([-(ratio.real[cross] * (1 - w) + ratio.real[cross + 1] * w), -ratio.real[[0, -1]]])
+    return (max((float(k) for k in ks if 0.0 < k < 1.0), default=0.0),
+            min((float(k) for k in ks if k > 1.0), default=math.inf))
+
+
+def pi_start(eT: float) -> np.ndarray:
+    """A PI start that holds a small e T: s = (kp + ki/(1 - lam)) y (C = -that), no extra poles."""
+    kp, ki = 1.2, 0.1 * eT
+    return -np.array([kp + ki, -kp, 0.0, 0.0, 0.0, 0.0, 0.0])     # s = +(..) y: the saddle needs s beyond x
+
+
+def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.99, init=None,
+           starts: int = 2, seed: int = 0) -> dict:
+    """The least-noise robust controller at one e (see the module docstring)."""
+    plant = plant_polynomials(d)
+    ks = np.linspace(k_range[0], k_range[1], 13)
+    G = abs(d.plant_gain)
+
+    def worst_gains(p):
+        g = [noise_gains(plant, p, k) for k in (k_range[0], 1.0, k_range[1])]
+        return max(v[0] for v in g), max(v[1] for v in g)
+
+    def cost(p):
+        worst = float(np.max(radii(plant, p, ks)))
+        if worst >= rho:
+            return 100.0 + worst
+        gx, gs = worst_gains(p)
+        excess = max(0.0, 3.0 * d.sigma_meas * gs / G / delta_max - 1.0)
+        return math.log(gx) + 10.0 * excess
+
+    p0 = np.asarray(init if init is not None else pi_start(d.strain_rate * d.frame_period), float)
+    nm = dict(method="Nelder-Mead", options=dict(maxfev=1200, xatol=1e-7, fatol=1e-8, adaptive=True))
+    best = minimize(cost, p0, **nm)
+    rng = np.random.default_rng(seed)
+    for _ in range(starts if init is None or best.fun >= 100.0 else 1):
+        r = minimize(cost, best.x * (1.0 + 0.1 * rng.standard_normal(best.x.size)), **nm)
+        if r.fun < best.fun:
+            best = r
+    p = best.x
+    gx, gs = worst_gains(p)
+    return dict(coefficients=[float(v) for v in p], feasible=bool(best.fun < 100.0),
+                radius=float(np.max(radii(plant, p, ks))), noise_gain=gx,
+                x_rms=d.sigma_meas * gx, u_rms=d.sigma_meas * gs / G,
+                gain_interval=[round(v, 4) for v in gain_interval(plant, p)])
+
+
+def coefficients_at(rows, e: float) -> np.ndarray:
+    """The schedule's coefficients at e: linear in log e between rows, clamped at the ends."""
+    return RobustLaw(rows).coefficients(e)
+
+
+def interval_at(d: PlantDesign, rows) -> tuple[float, float]:
+    """Gain interval of the interpolated design the controller runs at d.strain_rate."""
+    return gain_interval(plant_polynomials(d), coefficients_at(rows, d.strain_rate))
+
+
+def schedule(d: PlantDesign, delta_max: float, e_lo: float, e_top: float, n: int = 14, gain_at=None,
+             k_range=(0.7, 1.3), log=print, depth: int = 3) -> list:
+    """Designs on a grid of e uniform in [e_lo, e_top] by continuation (plant gain
+    ``gain_at(e)``; uniform in e, not log e: the designs change fastest near the top), then
+    rows inserted where the interpolated design's gain interval misses k_range at an
+    interval's log-midpoint (``depth`` passes).  A design unstable even at the model's gain
+    (beyond what the search reaches) ends the grid."""
+    at = lambda e: d.with_(strain_rate=float(e), plant_gain=(gain_at(e) if gain_at else d.plant_gain))
+    rows, init = [], None
+
+    def row(e, init):
+        r = design(at(e), delta_max, k_range, init=init)
+        log(f"  robust e = {e:8.2f} 1/s (e T {e * d.frame_period:.3f}): noise gain {r['noise_gain']:.3f}, "
+            f"gain interval {r['gain_interval']}, u_rms {r['u_rms']:.3g} V, feasible {r['feasible']}")
+        return dict(strain_rate=round(float(e), 4), **r)
+
+    for e in np.linspace(e_lo, e_top, n):
+        r = row(e, init)
+        if math.isnan(r["gain_interval"][0]):
+            break
+        rows.append(r)
+        init = r["coefficients"]
+    for _ in range(depth):
+        added = []
+        for lo, hi in zip(rows[:-1], rows[1:]):
+            e_mid = math.sqrt(lo["strain_rate"] * hi["strain_rate"])
+            k1, k2 = interval_at(at(e_mid), rows)
+            if not (k1 <= k_range[0] and k2 >= k_range[1]):
+                log(f"  robust e = {e_mid:8.2f} 1/s: interpolated interval [{k1:.3f}, {k2:.3f}]: row added")
+                r = row(e_mid, lo["coefficients"])
+                if not math.isnan(r["gain_interval"][0]):
+                    added.append(r)
+        if not added:
+            break
+        rows = sorted(rows + added, key=lambda r: r["strain_rate"])
+    return rows
+
+
+class RobustLaw:
+    """The scheduled controller run as the anti-windup recursion of the module docstring.
+
+    ``command(y, e, s_last)`` takes the position y_k the frame shows and returns the raw
+    s_k [m] (the caller divides by G, clips to +-delta_max and hands the applied G delta to
+    ``applied``); the histories start at the first call, y filled with y_k and s with
+    ``s_last`` (the command held then); ``reset`` drops them (control off)."""
+
+    def __init__(self, rows):
+        rows = sorted(rows, key=lambda r: float(r["strain_rate"]))
+        self.log_e = np.log([float(r["strain_rate"]) for r in rows])
+        self.table = np.array([r["coefficients"] for r in rows], float)
+        self.reset()
+
+    def reset(self):
+        self.y = None      # y_k, y_{k-1}, .. (newest first)
+        self.s = None      # applied s_{k-1}, s_{k-2}, ..
+
+    def coefficients(self, e: float) -> np.ndarray:
+        x = math.log(max(e, 1e-9))
+        return np.array([np.interp(x, self.log_e, col) for col in self.table.T])
+
+    def command(self, y: float, e: float, s_last: float) -> float:
+        N, D = controller_polynomials(self.coefficients(e))
+        if self.y is None:
+            self.y = np.full(len(N), float(y))
+            self.s = np.full(len(D) - 1, float(s_last))
+        else:
+            self.y = np.roll(self.y, 1)
+            self.y[0] = y
+        return float(-(N @ self.y) - D[1:] @ self.s)
+
+    def applied(self, s: float):
+        self.s = np.roll(self.s, 1)
+        self.s[0] = s

@@ -1,0 +1,157 @@
+"""The robust fixed-order law (issue 16): margins, anti-windup, the committed schedule.
+
+* the committed 60 fps schedule, as the device's RobustLaw interpolates it, closed around the
+  exactly sampled delayed plant in state space (not the design's polynomials), is stable for
+  the true/model gain 0.7 and 1.3 at every row it calls robust and at every log-midpoint
+  between them (the interpolated design), and unstable just outside its computed interval;
+* in closed loop with the TrackerController on the linear delayed saddle, the robust law
+  holds the gain factors 0.7 and 1.3 at e T = 0.7 (42 1/s at 60 fps), where the shipped
+  LQG schedule loses one of them;
+* the command never exceeds +-delta_max, the loop recovers from saturation, and the law has
+  no state that can wind up (its command depends only on the last few measured positions
+  and applied commands).
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from components.control.controller import TrackerController
+from components.control.design_plant import PlantDesign, saddle_actuator_model
+from components.control.gain_margin_bound import sampled_plant
+from components.control.robust_law import (RobustLaw, controller_polynomials, design, gain_interval,
+                                           plant_polynomials)
+from components.control.tuning import simulate_linear_loop
+
+ROOT = Path(__file__).resolve().parents[1]
+TUNED = ROOT / "scenarios" / "tuned" / "hold_and_ramp.yaml"
+T = 1.0 / 60.0
+G = -1.87e-4            # the commissioned gain's order at the 60 fps levels [m/V]
+LAGS = (1.07e-4,)       # the commissioned valve lag [s]
+
+
+def _rows(fps="60"):
+    return yaml.safe_load(TUNED.read_text())["controller"]["robust_schedules"][fps]
+
+
+def _radius(rows, e, k):
+    """Spectral radius of the closed loop the device runs at e (the schedule interpolated by
+    RobustLaw), built from the exactly sampled delayed saddle + valve lag in state space
+    (not from the design's polynomials), the true gain k x the model's (G = 1):
+    X = (z, y_{k-1}.., s_{k-1}..), y_k = H z_k, s_k = -N.(y_k, y_{k-1}..) - D[1:].s_past."""
+    A, B = saddle_actuator_model(e, 1.0, LAGS)
+    F, Gu, H = sampled_plant(A, B, T, T)
+    c = RobustLaw(rows).coefficients(e)
+    N, D = controller_polynomials(c)
+    n, ny, ns = F.shape[0], len(N) - 1, len(D) - 1
+    srow = np.zeros(n + ny + ns)                    # s_k as a row on X
+    srow[:n] = -N[0] * H[0]
+    srow[n:n + ny] = -N[1:]
+    srow[n + ny:] = -D[1:]
+    M = np.zeros((n + ny + ns, n + ny + ns))
+    M[:n, :n] = F
+    M[:n] += k * np.outer(Gu[:, 0], srow)
+    M[n, :n] = H[0]                                 # y history: (y_k, y_{k-1}, ..)
+    M[n + 1:n + ny, n:n + ny - 1] = np.eye(ny - 1)
+    M[n + ny] = srow                                # s history: (s_k, s_{k-1}, ..)
+    M[n + ny + 1:, n + ny:n + ny + ns - 1] = np.eye(ns - 1)
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def test_the_schedule_holds_the_gain_interval_at_its_rows_and_between_them():
+    rows = [r for r in _rows() if r["feasible"]]
+    assert rows[-1]["strain_rate"] * T > 0.75         # robust rows reach e T 0.78 (the LQG schedule: 0.58)
+    es = [r["strain_rate"] for r in rows]
+    es += [math.sqrt(a * b) for a, b in zip(es[:-1], es[1:])]
+    for e in es:
+        for k in (0.7, 1.3):
+            assert _radius(rows, e, k) < 1.0, (e, k)
+    # the test can fail: just outside the interval the same recursion diverges
+    r = rows[len(rows) // 2]
+    lo, hi = gain_interval(plant_polynomials(PlantDesign(strain_rate=r["strain_rate"], frame_period=T, latency=T,
+                                                         tau_valve=LAGS[0], tau_hydraulic=0.0)),
+                           r["coefficients"])
+    assert 0.6 < lo <= 0.7 and 1.3 <= hi < 2.0
+    assert _radius(rows, r["strain_rate"], 0.97 * lo) > 1.0
+    assert _radius(rows, r["strain_rate"], 1.03 * hi) > 1.0
+
+
+def _controller(law, **kw):
+    base = dict(law=law, frame_rate=60.0, latency=T, plant_gain=G, tau_valve=LAGS[0], tau_hydraulic=0.0,
+                tuning=str(TUNED), fill_time=0.0, inject_time=0.0, hold_time=0.5,
+                levels=[{"q": "2 uL/min", "hold": "100 s"}])
+    base.update(kw)
+    return TrackerController(name="ctl", **base)
+
+
+@pytest.mark.slow
+def test_the_robust_law_holds_both_gain_cases_where_the_lqg_cannot():
+    e = 0.7 / T                                              # 42 1/s at 60 fps
+    run = lambda law, f: simulate_linear_loop(_controller(law), e, 5.0, plant_gain=f * G, lags=LAGS,
+                                              x0=2.1e-6, y0=1e-6, offset=2e-6, sigma=0.3e-6, seed=3)
+    for f in (0.7, 1.3):
+        r = run("robust", f)
+        assert not r["lost"].any(), f
+        held = r["t"] > 2.0
+        assert float(np.sqrt(np.mean(r["x"][held] ** 2))) < 3e-6, f      # noise gain ~4 x 0.3 um
+        assert abs(float(np.mean(r["x"][held]))) < 0.5e-6, f             # the offset b trimmed
+    assert any(run("lqg", f)["lost"].any() for f in (0.7, 1.3))
+
+
+def test_the_command_limit_holds_and_the_loop_recovers_from_saturation():
+    # the stagnation point 2 um off: holding the cell at 0 needs G delta = -2 um, and
+    # delta_max = 0.012 V allows 2.24 um, so the capture transient runs into the limit
+    ctl = _controller("robust", delta_max=0.012, saturation_frames=1000)
+    r = simulate_linear_loop(ctl, 20.0, 5.0, plant_gain=G, lags=LAGS, x0=2.2e-6, offset=2e-6, y0=1e-6,
+                             sigma=0.05e-6, seed=1)
+    assert np.max(np.abs(r["delta"])) <= 0.012 + 1e-12
+    assert np.sum(np.abs(r["delta"]) >= 0.012 - 1e-12) >= 3            # it did saturate
+    assert not r["lost"].any()
+    assert np.max(np.abs(r["x"][r["t"] > 3.0])) < 0.5e-6               # and recovered, offset trimmed
+
+
+def test_the_law_has_no_state_to_wind_up():
+    # after different histories (one saturated for 200 frames) the same last measured
+    # positions and applied commands give the same command
+    rows = _rows()
+    a, b = RobustLaw(rows), RobustLaw(rows)
+    a.command(1e-6, 30.0, 0.0)
+    b.command(-5e-6, 30.0, 3e-6)
+    for i in range(200):
+        a.command(2e-6 * math.sin(i), 30.0, 0.0)
+        a.applied(3.7e-6)                      # held at the limit
+        b.command(-1e-6, 30.0, 0.0)
+        b.applied(-1e-6 * i)
+    n = max(len(a.y), len(a.s)) + 1
+    for i in range(n):
+        y, s = 1e-7 * i, -2e-7 * i
+        ua, ub = a.command(y, 30.0, 0.0), b.command(y, 30.0, 0.0)
+        a.applied(s)
+        b.applied(s)
+    assert ua == pytest.approx(ub, rel=1e-12, abs=1e-18)
+
+
+@pytest.mark.slow
+def test_the_search_finds_a_design_holding_the_interval_from_the_pi_start():
+    d = PlantDesign(strain_rate=0.5 / T, frame_period=T, latency=T, plant_gain=G, tau_valve=LAGS[0],
+                    tau_hydraulic=0.0)
+    r = design(d, delta_max=2.0)
+    assert r["feasible"]
+    lo, hi = r["gain_interval"]
+    assert lo <= 0.7 and hi >= 1.3
+    rows = [dict(strain_rate=d.strain_rate, coefficients=r["coefficients"])]
+    assert _radius(rows, d.strain_rate, 0.7) < 1.0 and _radius(rows, d.strain_rate, 1.3) < 1.0
+
+
+def test_bad_input_is_refused_naming_the_key(capsys):
+    from cosim.cli import main
+    from cosim.component import ParameterError
+
+    with pytest.raises(ParameterError) as exc:
+        TrackerController(name="ctl", law="robust", frame_rate=25.0, tuning=str(TUNED))   # no 25 fps schedule
+    assert exc.value.key == "robust_schedule"
+    assert main(["tune-controller", str(ROOT / "scenarios" / "hold_and_ramp.yaml"), "--law", "mpc"]) == 2
+    err = capsys.readouterr().err
+    assert "--law" in err and len(err.strip().splitlines()) == 1
