@@ -607,7 +607,7 @@ def _run_robust(args, design, name, params, delta_max, factors) -> int:
     fps = 1.0 / design.frame_period
     print(f"tune-controller {name} --law robust: {fps:g} fps, d = {design.latency * 1e3:.2f} ms, gain factors {factors}")
     res = robust_schedule(design, delta_max, factors, gain_schedule(params.get("plant_gain_schedule"), design.plant_gain),
-                          eT_range=(args.robust_eT_lo, args.robust_eT_top))
+                          eT_range=(args.robust_eT_lo, args.robust_eT_top), n=args.robust_rows)
     out = Path(args.out) if args.out else Path(args.scenario).resolve().parent / "tuned" / f"{name}.yaml"
     doc = yaml.safe_load(out.read_text()) if out.is_file() else dict(scenario=str(args.scenario))
     ctrl = doc.setdefault("controller", {})
@@ -625,9 +625,9 @@ def run(args) -> int:
     if args.law not in ("all", "robust"):
         print(f"error: --law = {args.law[:20]}: all or robust", file=sys.stderr)
         return 2
-    if not 0.0 < args.robust_eT_lo < args.robust_eT_top < 4.0:
-        print(f"error: --robust-eT-lo, --robust-eT-top = {args.robust_eT_lo}, {args.robust_eT_top}: "
-              "0 < LO < TOP < 4", file=sys.stderr)
+    if not 0.0 < args.robust_eT_lo < args.robust_eT_top < 4.0 or not 2 <= args.robust_rows <= 100:
+        print(f"error: --robust-eT-lo, --robust-eT-top, --robust-rows = {args.robust_eT_lo}, {args.robust_eT_top}, "
+              f"{args.robust_rows}: 0 < LO < TOP < 4, 2 to 100 rows", file=sys.stderr)
         return 2
     design, name, params = design_from_scenario(Path(args.scenario))
     delta_max = parse_quantity(str(params.get("delta_max", "2 V")), "V")
@@ -689,6 +689,8 @@ def register_cli(subparsers) -> None:
                    "law's schedule at this frame rate to the tuned YAML (the rest kept)")
     p.add_argument("--robust-eT-lo", type=float, default=0.1, help="robust schedule: lowest e T")
     p.add_argument("--robust-eT-top", type=float, default=0.87, help="robust schedule: highest e T")
+    p.add_argument("--robust-rows", type=int, default=10, help="robust schedule: designs on the e grid (continuation "
+                   "steps; more rows, smaller steps)")
     p.set_defaults(func=run)
 
 
