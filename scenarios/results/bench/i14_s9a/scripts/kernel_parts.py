@@ -24,8 +24,7 @@ kernel = kernel_for(c.F, c.J, c.Ft)
 lib = kernel.lib
 X = master._X.copy()
 J = c.jacobian(T0, X)
-print(json.dumps({"n": block.n, "jacobian_nonzeros": int(np.count_nonzero(J)), "structural_nonzeros": c.J.sparsity_out(0).nnz(),
-                  "sparse_jacobian_nonzeros": int(__import__("casadi").jacobian_sparsity(c.F.sx_out(0), c.F.sx_in(1)).nnz())}))
+print(json.dumps({"n": block.n, "jacobian_nonzeros": int(np.count_nonzero(J)), "dense_entries": c.J.sparsity_out(0).nnz()}))
 P = ctypes.POINTER(ctypes.c_double)
 t = np.array([T0])
 out_F, out_J, w = np.zeros(block.n), np.zeros(block.n * block.n), np.zeros(max(c.F.sz_w(), c.J.sz_w()) + 10)
