@@ -1,5 +1,5 @@
 """PNG of the before / after per-frame CPU (data/ab_replay_*.jsonl, data/ab_window_frames.json and the
-cell-free rows of data/ab_camera_frame.jsonl).
+cell-free rows of data/ab_camera_frame_alternating.jsonl).
 
     python plot_ab.py          # -> ab_per_frame.png
 """
@@ -21,7 +21,7 @@ for line in (here / "data/ab_replay_camera.jsonl").read_text().splitlines()[-1:]
     d = json.loads(line)
     rows.append(("camera\n(rendered job)", d["cpu_ms_per_frame_before"], d["cpu_ms_per_frame_after"]))
 cam = {}
-for line in (here / "data/ab_camera_frame.jsonl").read_text().splitlines():
+for line in (here / "data/ab_camera_frame_alternating.jsonl").read_text().splitlines():
     d = json.loads(line)
     if "variant" in d:
         cam[(d["variant"], d["fidelity"])] = d["cpu_ms_per_frame_blocks"]
