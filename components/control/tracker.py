@@ -152,40 +152,40 @@ class LinearKalman:
         safe = np.where(zero, 1.0, z)
         return np.where(zero, dt, np.expm1(safe * dt) / safe)
 
-    def _transition(self, dt):
-        """(Phi, Gam) over dt, cached per model."""
+    @staticmethod
+    def _cached(cache, dt, compute):
+        """compute(dt) memoised in the model's cache on dt to 1e-12 s (at most 65 entries)."""
         key = round(dt, 12)
-        cache = self.model.transition
         hit = cache.get(key)
         if hit is None:
-            basis = self._modal_basis()
-            if basis:
-                lam, W, WiB, _, _, Wi = basis
-                hit = (((W * np.exp(lam * dt)) @ Wi).real, (W @ (self._phi1(lam, dt)[:, None] * WiB)).real)
-            else:
-                hit = zoh(self.A, self.B, dt)
+            hit = compute(dt)
             if len(cache) > 64:
                 cache.clear()
             cache[key] = hit
         return hit
 
+    def _transition(self, dt):
+        """(Phi, Gam) over dt, cached per model."""
+        return self._cached(self.model.transition, dt, self._transition_now)
+
+    def _transition_now(self, dt):
+        basis = self._modal_basis()
+        if not basis:
+            return zoh(self.A, self.B, dt)
+        lam, W, WiB, _, _, Wi = basis
+        return ((W * np.exp(lam * dt)) @ Wi).real, (W @ (self._phi1(lam, dt)[:, None] * WiB)).real
+
     def _noise(self, dt):
         """Qd over dt, cached per model."""
-        key = round(dt, 12)
-        cache = self.model.noise
-        Qd = cache.get(key)
-        if Qd is None:
-            basis = self._modal_basis()
-            if basis:
-                lam, W, _, Qm, WH, _ = basis
-                Qd = (W @ (Qm * self._phi1(lam[:, None] + lam.conj()[None, :], dt)) @ WH).real
-                Qd = 0.5 * (Qd + Qd.T)
-            else:
-                Qd = van_loan(self.A, self.Qc, dt)[1]
-            if len(cache) > 64:
-                cache.clear()
-            cache[key] = Qd
-        return Qd
+        return self._cached(self.model.noise, dt, self._noise_now)
+
+    def _noise_now(self, dt):
+        basis = self._modal_basis()
+        if not basis:
+            return van_loan(self.A, self.Qc, dt)[1]
+        lam, W, _, Qm, WH, _ = basis
+        Qd = (W @ (Qm * self._phi1(lam[:, None] + lam.conj()[None, :], dt)) @ WH).real
+        return 0.5 * (Qd + Qd.T)
 
     def _disc(self, dt):
         """(Phi, Qd, Gam) over dt."""

@@ -25,6 +25,8 @@ for r in range(rounds):
                "realtime": s["device_time_s"] / s["wall_time_s"],
                "realtime_cpu": s["device_time_s"] / st["cpu_time_s"],
                "master_steps": st["steps"], "solver_steps": st.get("solver_steps"),
+               "compiled_step": st.get("compiled_step"), "step_compile_s": st.get("step_compile_s"),
+               "setup_and_sim_cpu_s": time.process_time() - c0, "nfev": st.get("nfev"), "njev": st.get("njev"),
                "cvodes_intervals": st.get("cvodes_intervals"), "redone_intervals": st.get("redone_intervals"),
                "capture_time_s": s.get("capture_time_s"), "loss_time_s": s.get("loss_time_s"),
                "controller_position_rms_um": s.get("position_error_rms_um")}
