@@ -220,7 +220,8 @@ def realtime(quick: bool, log) -> dict:
     ``device_time_s`` / ``wall_time_s``; and per CPU second, the master's ``cpu_time_s``) of
     hold_and_ramp, ideal and rendered camera, for Gauss-Seidel at 1 ms, the hybrid master
     (compiled, jit; transport and cell co-integrated, steps at events, at most 50 ms apart) as
-    the main job runs it (RODAS4, issue 14 session 8), with Radau (the session-7 default) and
+    the main job runs it (RODAS4 with its compiled C step, issue 14 sessions 8-9), with the same
+    RODAS4 step in Python (``compiled_step: false``), with Radau (the session-7 default) and
     with CVODES at tolerance 1e-4 (state events on its output grid, redone by Radau),
     interleaved in this process, each with its cell-trajectory error against HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
     hybrid master through the valves' ``held_inputs``), so the reference is the same model."""
@@ -228,6 +229,8 @@ def realtime(quick: bool, log) -> dict:
     masters = {"reference": HR_REFERENCE,
                "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
                "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas}" % HR_HYBRID_STEP,
+               "hybrid_python_step": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas, "
+                                     "compiled_step: false}" % HR_HYBRID_STEP,
                "hybrid_radau": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
                "hybrid_cvodes": "master={type: hybrid, step: %r s, tolerance: 1e-4, jit: true, method: CVODES}"
                                 % HR_HYBRID_STEP}
