@@ -109,8 +109,7 @@ def characteristic(plant, p, k: float = 1.0) -> np.ndarray:
 
 def radius(plant, p, k: float = 1.0) -> float:
     """Largest |z| of the closed-loop poles (z = 1/lam roots of chi_k)."""
-    c = np.trim_zeros(characteristic(plant, p, k), "b")
-    return float(np.max(np.abs(np.roots(c)))) if len(c) > 1 else 0.0
+    return float(radii(plant, p, [k])[0])
 
 
 def _h2(num, den, n: int = 600) -> float:

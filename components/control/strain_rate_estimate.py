@@ -183,25 +183,20 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
 
     def _linearise(self) -> None:
         """J = df/dX, B_q = df/dq and the output rows de/dX, de/dq at the start (central differences)."""
-        from components.valve.plant_response import state_scale
+        from components.valve.plant_response import central_difference, state_scale
 
         asm, X = self.asm, self._X
         n = len(X)
-        h = 1e-4 * np.maximum(np.abs(X), state_scale(asm))
-        self._J, self._row = np.empty((n, n)), np.empty(n)
-        for j in range(n):
-            d = np.zeros(n)
-            d[j] = h[j]
-            (fp, ep), (fm, em) = self._evaluate(X + d), self._evaluate(X - d)
-            self._J[:, j], self._row[j] = (fp - fm) / (2 * h[j]), (ep - em) / (2 * h[j])
-        self._Bq, self._cq = np.empty((n, 2)), np.empty(2)
-        q0, dq = asm.q, 1e-4 * max(abs(asm.q[0]), 1e-12)
-        for i in range(2):
-            asm.q = tuple(q + (dq if k == i else 0.0) for k, q in enumerate(q0))
-            fp, ep = self._evaluate(X)
-            asm.q = tuple(q - (dq if k == i else 0.0) for k, q in enumerate(q0))
-            fm, em = self._evaluate(X)
-            self._Bq[:, i], self._cq[i] = (fp - fm) / (2 * dq), (ep - em) / (2 * dq)
+        JE = central_difference(lambda X: np.append(*self._evaluate(X)), X, 1e-4 * np.maximum(np.abs(X), state_scale(asm)))
+        self._J, self._row = JE[:n], JE[n]
+        q0 = asm.q
+
+        def at_flows(q):
+            asm.q = tuple(q)
+            return np.append(*self._evaluate(X))
+
+        BE = central_difference(at_flows, np.asarray(q0, float), np.full(2, 1e-4 * max(abs(q0[0]), 1e-12)))
+        self._Bq, self._cq = BE[:n], BE[n]
         asm.q = q0
         self._steps = {}
 

@@ -187,24 +187,25 @@ def state_scale(asm: Assembly) -> np.ndarray:
     return np.concatenate([np.full(asm.nc, 1e-3)] + [np.array([1e-6, 1e-10, 1e-9, 1e-9])[:asm.nv]] * 2)
 
 
+def central_difference(fun, X0: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """d fun / dX at X0 by central differences with the steps h (fun returns one flat array)."""
+    cols = []
+    for j in range(len(X0)):
+        e = np.zeros(len(X0))
+        e[j] = h[j]
+        cols.append((fun(X0 + e) - fun(X0 - e)) / (2 * h[j]))
+    return np.ascontiguousarray(np.array(cols).T)   # row-major as a filled matrix: the same BLAS paths downstream
+
+
 def jacobians(asm: Assembly, X0: np.ndarray):
     """(A, B, C, D) of the coupled continuous forms at X0, by central differences."""
-    y0 = asm.evaluate(X0, 0.0)[1]
-    h = 1e-4 * np.maximum(np.abs(X0), state_scale(asm))
     n = len(X0)
-    A = np.empty((n, n))
-    C = np.empty((len(y0), n))
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = h[j]
-        fp, yp = asm.evaluate(X0 + e, 0.0)
-        fm, ym = asm.evaluate(X0 - e, 0.0)
-        A[:, j] = (fp - fm) / (2 * h[j])
-        C[:, j] = (yp - ym) / (2 * h[j])
+    AC = central_difference(lambda X: np.concatenate(asm.evaluate(X, 0.0)), X0,
+                            1e-4 * np.maximum(np.abs(X0), state_scale(asm)))
     dd = 1e-6
     fp, yp = asm.evaluate(X0, dd)
     fm, ym = asm.evaluate(X0, -dd)
-    return A, ((fp - fm) / (2 * dd))[:, None], C, ((yp - ym) / (2 * dd))[:, None]
+    return AC[:n], ((fp - fm) / (2 * dd))[:, None], AC[n:], ((yp - ym) / (2 * dd))[:, None]
 
 
 def linearise(chip_parameters: dict | None = None, valve_parameters: dict | None = None,
