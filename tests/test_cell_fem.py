@@ -74,6 +74,7 @@ def test_small_deformation_slope_against_independent_analysis():
     assert abs(s[60.0] - 2.0) < abs(s[30.0] - 2.0)
 
 
+@pytest.mark.slow
 def test_mesh_convergence_and_area_conservation():
     """Refinement of the cell and its neighbourhood (h ~ 1/n_arc at the interface, the
     far-field size 2.5 R fixed: the error that matters sits at the interface)."""

@@ -65,7 +65,8 @@ def _running_model_gain(width: str, bias: float, q_main: str, p_chamber=(0.0, 0.
     return (x_plus - x_minus) / ((cl[0] - cr[0]) - (cl[1] - cr[1]))
 
 
-@pytest.mark.parametrize("width", ["50 um", "100 um", "200 um"])
+@pytest.mark.parametrize("width", [pytest.param("50 um", marks=pytest.mark.slow), "100 um",
+                                   pytest.param("200 um", marks=pytest.mark.slow)])
 def test_commissioned_plant_gain_matches_a_finite_difference_on_the_running_model(width):
     _, raw = read_scenario(HOLD, [f"parameters.width={width}", *STIFF])
     ctrl = si_parameters(raw, "controller")[1]

@@ -70,7 +70,7 @@ def test_macro_steps_from_1e_6_to_1_s(master, h):
 
 
 # ---- pump micro-steps at kHz ------------------------------------------------------------------
-@pytest.mark.parametrize("h", [1e-5, 1e-3, 0.1])
+@pytest.mark.parametrize("h", [pytest.param(1e-5, marks=pytest.mark.slow), 1e-3, 0.1])
 def test_pump_pulses_at_khz(h):
     system = fluidic(q=3000 * UL_MIN, fidelity="pulse", chip_kw={"width": 500e-6})  # 3 mL/min: 1.2 kHz
     MASTERS["gauss_seidel"](system, h).run(max(0.05, 5 * h))
