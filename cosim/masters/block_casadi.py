@@ -112,6 +112,29 @@ class CompiledBlock:
         self._parts = [(comp, sl, slice(int(y[k]), int(y[k + 1])), slice(int(u[k]), int(u[k + 1])))
                        for k, (comp, sl) in enumerate(zip(block.comps, block.slices))]
         self._uslices = [p[3] for p in self._parts]
+        self._kernel = None
+
+    def bind(self, kernel) -> None:
+        """Evaluate F and G in C (``block_rhs`` / ``block_outputs`` of the compiled RODAS4 library,
+        the same expressions as CasADi's virtual machine evaluates) and make every block
+        component's ``y`` and ``u`` views of G's output buffers, so a ``load`` writes them in one
+        call instead of a copy per component.  ``inputs`` evaluates G into separate buffers."""
+        self._kernel = kernel
+        ny, nu = int(self._yoff[-1]), int(self._uoff[-1])
+        self._Yb, self._Ub, self._Ys, self._Us, self._Fb = (np.zeros(k) for k in (ny, nu, ny, nu, self.block.n))
+        self._views = []
+        for comp, sl, ys, us in self._parts:
+            y, u = self._Yb[ys], self._Ub[us]
+            y[:], u[:] = comp.y, comp.u
+            comp.y, comp.u = y, u
+            self._views.append((comp, sl, y, u))
+        self._load_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Yb, self._Ub)]
+        self._in_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Ys, self._Us)]
+        self._rhs_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Fb)]
+
+    def _c(self, fn, args) -> None:
+        if fn(*args):
+            raise FloatingPointError("the compiled block failed to evaluate")
 
     def set_outside(self) -> None:
         """P from the current outputs of the outside sources (held inputs: their latched values;
@@ -127,11 +150,17 @@ class CompiledBlock:
         """Every block input at (t, X) (outside ones as last set), the components left as they are."""
         self._t[0] = t
         self._x[:] = X
+        if self._kernel is not None:
+            self._c(self._kernel.outputs, self._in_args)
+            return self._Us
         return self._G()[1].ravel()
 
     def rhs(self, t: float, X: np.ndarray) -> np.ndarray:
         self._t[0] = t
         self._x[:] = X
+        if self._kernel is not None:
+            self._c(self._kernel.rhs, self._rhs_args)
+            return self._Fb.copy()
         return self._F()[0].ravel().copy()
 
     def jacobian(self, t: float, X: np.ndarray) -> np.ndarray:
@@ -149,6 +178,12 @@ class CompiledBlock:
         """Set every block component's state, outputs and inputs at (t, X)."""
         self._t[0] = t
         self._x[:] = X
+        if self._kernel is not None:   # y and u are written in place (``bind``); x: views of one copy
+            self._c(self._kernel.outputs, self._load_args)
+            Xc = X.copy()
+            for comp, sl, y, u in self._views:
+                comp.x, comp.t, comp.y, comp.u = Xc[sl], t, y, u   # re-bound: a rollback's set_state replaces them
+            return
         Y, U = self._G()
         Y, U = Y.ravel(), U.ravel()
         for comp, sl, ys, us in self._parts:

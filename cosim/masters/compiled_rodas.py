@@ -136,6 +136,20 @@ CASADI_SYMBOL_EXPORT int rodas_step(const double *p, const double *y, const doub
   io[5] = h; io[6] = h * factor; io[7] = rejected_here; io[8] = nfev + 1;
   return 0;
 }
+%(outputs)s"""
+
+_OUTPUTS = r"""
+/* every block output Y and input U at (t, X) with the outside vector P (the block's G) */
+CASADI_SYMBOL_EXPORT int block_outputs(const double *t, const double *x, const double *p, double *Y, double *U) {
+  arg_[0] = t; arg_[1] = x; arg_[2] = p; res_[0] = Y; res_[1] = U;
+  return %(g)s(arg_, res_, iw_, w_, 0);
+}
+
+/* dX/dt = F(t, X, P) */
+CASADI_SYMBOL_EXPORT int block_rhs(const double *t, const double *x, const double *p, double *out) {
+  arg_[0] = t; arg_[1] = x; arg_[2] = p; res_[0] = out;
+  return %(f)s(arg_, res_, iw_, w_, 0);
+}
 """
 
 
@@ -143,14 +157,16 @@ def _numbers(values) -> str:
     return ", ".join(repr(float(v)) for v in np.ravel(values))
 
 
-def source(F: ca.Function, J: ca.Function, Ft: ca.Function) -> str:
-    """C of F, J, F_t (CasADi) and the RODAS4 kernel for a block of F's size."""
+def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None) -> str:
+    """C of F, J, F_t (CasADi) and the RODAS4 kernel for a block of F's size; with G (the block's
+    outputs and inputs) also ``block_outputs``."""
     n = F.sparsity_in(1).numel()
     cg = ca.CodeGenerator("rodas_block", {"with_header": False, "casadi_real": "double"})
-    for f in (F, J, Ft):
+    funs = (F, J, Ft) if G is None else (F, J, Ft, G)
+    for f in funs:
         cg.add(f)
-    funs = (F, J, Ft)
     kernel = _KERNEL % {
+        "outputs": "" if G is None else _OUTPUTS % {"g": G.name(), "f": F.name()},
         "n": n, "alpha": _numbers(rodas.ALPHA), "gamma_i": _numbers(rodas.GAMMA_I), "a": _numbers(rodas.A),
         "c": _numbers(rodas.C), "m": _numbers(rodas.M), "gamma": rodas.GAMMA, "safety": rodas.SAFETY,
         "min_factor": rodas.MIN_FACTOR, "max_factor": rodas.MAX_FACTOR, "exponent": -1.0 / rodas.ORDER_ESTIMATE,
@@ -167,19 +183,25 @@ def cache_dir() -> Path:
 class Kernel:
     """The compiled step of one block: ``step`` over numpy buffers (module docstring)."""
 
-    def __init__(self, path: Path, n: int, compile_s: float):
+    def __init__(self, path: Path, n: int, compile_s: float, outputs: bool = False):
         self.lib = ctypes.CDLL(str(path))
         self.fn = self.lib.rodas_step
         self.fn.argtypes = [ctypes.c_void_p] * 7
         self.fn.restype = ctypes.c_int
+        self.outputs = self.rhs = None      # block_outputs(t, X, P, Y, U), block_rhs(t, X, P, F) when built with G
+        if outputs:
+            self.outputs, self.rhs = self.lib.block_outputs, self.lib.block_rhs
+            self.outputs.argtypes, self.rhs.argtypes = [ctypes.c_void_p] * 5, [ctypes.c_void_p] * 4
+            self.outputs.restype = self.rhs.restype = ctypes.c_int
         self.n, self.path, self.compile_s = n, path, compile_s
 
 
-def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function) -> Kernel | None:
-    """The compiled RODAS4 step for these block functions, from the cache or built now;
-    None (logged) when CasADi cannot generate C for them or the C compiler is missing or fails."""
+def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None) -> Kernel | None:
+    """The compiled RODAS4 step for these block functions (and G's ``block_outputs``), from the
+    cache or built now; None (logged) when CasADi cannot generate C for them or the C compiler
+    is missing or fails."""
     try:
-        src = source(F, J, Ft)
+        src = source(F, J, Ft, G)
     except RuntimeError as exc:      # a function CasADi's code generator does not support
         log.warning("no compiled RODAS4 step (code generation: %s); the Python step is used", str(exc)[:300])
         return None
@@ -200,7 +222,7 @@ def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function) -> Kernel | None
                 os.replace(so, path)     # atomic: a parallel process sees no half-written library
             compile_s = time.perf_counter() - t0
             log.info("compiled RODAS4 step %s in %.2f s", path.name, compile_s)
-        return Kernel(path, F.sparsity_in(1).numel(), compile_s)
+        return Kernel(path, F.sparsity_in(1).numel(), compile_s, outputs=G is not None)
     except (OSError, subprocess.SubprocessError) as exc:
         detail = getattr(exc, "stderr", None) or exc
         log.warning("no compiled RODAS4 step (%s); the Python step is used", str(detail).strip()[:300])
@@ -213,15 +235,19 @@ class CompiledRodas(Rodas):
 
     def __init__(self, kernel: Kernel, fun, t0, y0, t_bound, p: np.ndarray, counter=None, rtol=1e-3, atol=1e-6,
                  first_step=None):
+        n = len(y0)
+        self._atol, self._io = np.zeros(n), np.zeros(10)
         super().__init__(fun, t0, y0, t_bound, jac=None, rtol=rtol, atol=atol, first_step=first_step)
-        n = self.n
-        self._atol = np.ascontiguousarray(np.broadcast_to(self.atol, (n,)), float)
         self._y, self._f0 = np.zeros(n), np.zeros(n)
-        self._y_new, self._f_new, self._io = np.zeros(n), np.zeros(n), np.zeros(10)
-        self._io[4] = self.rtol
+        self._y_new, self._f_new = np.zeros(n), np.zeros(n)
         self._p = p
         self._args = [a.ctypes.data for a in (p, self._y, self._f0, self._atol, self._y_new, self._f_new, self._io)]
         self._fn, self._counter = kernel.fn, counter
+
+    def _begin(self, rtol, atol, first_step) -> None:
+        super()._begin(rtol, atol, first_step)
+        self._atol[:] = self.atol      # the kernel reads the buffers (their addresses are bound once)
+        self._io[4] = self.rtol
 
     def _step_impl(self):
         io = self._io

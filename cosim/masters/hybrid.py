@@ -82,7 +82,8 @@ Radau's dense output between its collocation points, which is not error controll
 there, the valve current's 0.1 ms transient after a command step came out interpolated over
 a ~0.1 s step, and the main job lost the cell before capture).  The solver restarts (a new
 solver object) only at a time event of a block component (a profile breakpoint is a
-discontinuity of F; its ``time_event`` may re-set states there) and where the block's outside inputs changed.  State events (``event_indicators``) are located on
+discontinuity of F; its ``time_event`` may re-set states there) and where the block's outside inputs changed
+(RODAS4 restarts in place, ``Rodas.reset``; scipy's solvers are made anew).  State events (``event_indicators``) are located on
 the dense output by Brent's method to ``event_tol`` (1e-12 s) and the state is re-set by
 ``state_event``.  A restart keeps the last Jacobian and the last step size, and a step cut
 short by the bound keeps the size the solver wanted (Radau; the solver re-evaluates the
@@ -208,7 +209,9 @@ class HybridMaster(Master):
         self._keeps_step = self.solver_class in (Radau, Rodas)   # solvers whose step size survives a restart
         self._cvodes = None
         c = self.block.compiled
-        self._kernel = kernel_for(c.F, c.J, c.Ft) if method == "Rodas" and self.compiled and compiled_step else None
+        self._kernel = kernel_for(c.F, c.J, c.Ft, c.G) if method == "Rodas" and self.compiled and compiled_step else None
+        if self._kernel is not None:
+            c.bind(self._kernel)     # the block's F and G in the same C library
         if method == "CVODES":
             if not self.compiled:
                 raise ValueError("hybrid method CVODES needs a compiled block (every component with a CasADi form)")
@@ -235,6 +238,7 @@ class HybridMaster(Master):
         self._scale = np.concatenate([np.asarray(c.state_nominal(), float) for c in self.block.comps]) \
             if self.block.comps else np.zeros(0)
         self._solver, self._pending, self._z_t = None, None, None
+        self._rodas = None    # the RODAS4 solver object, reset at every restart
         self._J, self._last_h = None, None
         self._outside = None
         self._h_comm = self.h
@@ -268,13 +272,18 @@ class HybridMaster(Master):
         keep = self._last_h is not None and keep_step
         opts = {"first_step": min(self._last_h, t_bound - t)} if keep else {}
         self._jac_calls = 0
-        if self._kernel is not None:     # the whole step in C (cosim.masters.compiled_rodas)
-            self._solver = CompiledRodas(self._kernel, self.block.rhs, t, X, t_bound, self.block.compiled._p,
-                                         counter=self.block, rtol=rtol, atol=atol, **opts)
+        if self._rodas is not None:      # RODAS4 restarts in place (its buffers and bindings kept)
+            self._rodas.reset(t, X, t_bound, rtol, atol, **opts)
+            self._solver = self._rodas
+        elif self._kernel is not None:     # the whole step in C (cosim.masters.compiled_rodas)
+            self._solver = self._rodas = CompiledRodas(self._kernel, self.block.rhs, t, X, t_bound,
+                                                       self.block.compiled._p, counter=self.block, rtol=rtol,
+                                                       atol=atol, **opts)
         elif self.solver_class is Rodas:   # a Rosenbrock step needs the Jacobian at its own start
             ft = self.block.compiled.time_derivative if self.compiled else None
-            self._solver = Rodas(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol, time_derivative=ft,
-                                 jac=lambda t, y: self.block.jacobian(t, y, self._scale), **opts)
+            self._solver = self._rodas = Rodas(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
+                                               time_derivative=ft, **opts,
+                                               jac=lambda t, y: self.block.jacobian(t, y, self._scale))
         else:
             self._solver = self.solver_class(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
                                              jac=self._jacobian, **opts)

@@ -85,19 +85,31 @@ class Rodas(OdeSolver):
                  **_ignored):
         super().__init__(fun, t0, y0, t_bound, vectorized=False)
         self._f = fun      # unwrapped: the block's right-hand side returns a fresh float array
-        self.rtol, self.atol = rtol, np.asarray(atol, float)
         self.jac, self.time_derivative = jac, time_derivative
-        self.f = self._f(self.t, self.y)
         self.nlu = self.njev = 0
         self._diag = np.arange(self.n) * (self.n + 1)
+        self.K = np.zeros((6, self.n))
+        self._begin(rtol, atol, first_step)
+
+    def reset(self, t0, y0, t_bound, rtol, atol, first_step=None) -> None:
+        """Start again from (t0, y0) towards t_bound, as a new solver of the same system would
+        (the master's restart at an event), keeping the object, its buffers and its counters."""
+        self.t_old, self.t, self.y, self.t_bound = None, float(t0), np.array(y0, float), float(t_bound)
+        self.direction = np.sign(t_bound - t0) if t_bound != t0 else 1
+        self.status = "running"
+        self._begin(rtol, atol, first_step)
+
+    def _begin(self, rtol, atol, first_step) -> None:
+        """F at the start, the tolerances and the first step (Hairer's d0 / d1 estimate unless given)."""
+        self.rtol, self.atol = rtol, np.asarray(atol, float)
+        self.f = self._f(self.t, self.y)
         if first_step is None:
             scale = self.atol + self.rtol * np.abs(self.y)
             d0, d1 = np.sqrt(np.mean((self.y / scale) ** 2)), np.sqrt(np.mean((self.f / scale) ** 2))
             first_step = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-        self.h_abs = min(float(first_step), abs(t_bound - t0))
+        self.h_abs = min(float(first_step), abs(self.t_bound - self.t))
         self._rejected = False
         self._sol = None
-        self.K = np.zeros((6, self.n))
 
     def lu(self, W):
         self.nlu += 1
