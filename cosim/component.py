@@ -321,6 +321,12 @@ class ContinuousComponent(Component):
         """State-event indicators z(t, x, u); an event is a sign change of one entry."""
         return _NO_INDICATORS
 
+    def casadi_indicators(self):
+        """``event_indicators`` as a CasADi Function z(t, x, u) (z(t, x, u, d) with modes), or None.
+        When every block component with indicators gives one, the compiled RODAS4 step loop runs
+        to the next event in C, checking them after every step."""
+        return None
+
     def time_event(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The state after the block's time event at ``t`` (this component's or another's): re-set
         what is due at t, leave the rest; x unchanged by default.  What it changes besides x

@@ -5,6 +5,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from cosim.component import ComponentError
 from cosim.examples.bouncing_ball import BouncingBall, impact_times
 from cosim.examples.oscillator import exact_solution as oscillator_exact
 from cosim.examples.stiff_damper import exact_solution as damper_exact
@@ -112,6 +113,32 @@ def test_hybrid_master_locates_the_bounces_with_the_compiled_step():
     assert len(fast) == len(slow) >= 5
     assert np.max(np.abs(fast - slow)) < 1e-12
     assert np.max(np.abs(fast - impact_times(len(fast)))) < 1e-9
+
+
+@pytest.mark.parametrize("indicator", ["compiled", "called_back"])
+def test_the_step_loop_in_c_runs_to_the_next_event_as_the_python_loop(monkeypatch, indicator):
+    """One C call (``rodas_run``) integrates to the bound or to the step whose end shows the sign
+    change, the ball's indicator compiled or called back in Python: the same steps and impacts as
+    one call per step, to 1e-12 s, exact to 1e-9 s, in fewer calls than steps."""
+    if indicator == "called_back":
+        monkeypatch.setattr(BouncingBall, "casadi_indicators", lambda self: None)
+    calls = []
+    run = CompiledRodas.run
+    monkeypatch.setattr(CompiledRodas, "run", lambda self, *a: calls.append(1) or run(self, *a))
+    looped, stats = ball_impacts()
+    stepped, step_stats = ball_impacts(compiled_loop=False)
+    assert stats["solver_steps"] == step_stats["solver_steps"] > 2 * len(calls) > 0
+    assert len(looped) == len(stepped) >= 5
+    assert np.max(np.abs(looped - stepped)) < 1e-12
+    assert np.max(np.abs(looped - impact_times(len(looped)))) < 1e-9
+
+
+def test_the_step_loop_in_c_keeps_the_step_count_bound():
+    ball = BouncingBall("b")
+    m = MASTERS["hybrid"](System({"b": ball}, []), 0.5, tolerance=1e-6, method="Rodas", max_steps=7)
+    with pytest.raises(ComponentError, match="max_steps = 7"):
+        m.run(3.5)
+    assert m._loop_in_c and m.solver_steps == 8
 
 
 def test_without_a_compiler_the_master_falls_back_to_the_python_step(monkeypatch, tmp_path, caplog):

@@ -41,6 +41,11 @@ class BouncingBall(ContinuousComponent):
     def event_indicators(self, t, x, u):
         return np.array([x[0]])
 
+    def casadi_indicators(self):
+        import casadi as ca
+        t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 2), ca.SX.sym("u", 0)
+        return ca.Function("ball_indicators", [t, x, u], [x[0]])
+
     def state_event(self, t, x, u, which):
         self.impacts.append(t)
         return np.array([0.0, -self.p.e * x[1]])

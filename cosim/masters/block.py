@@ -77,9 +77,11 @@ class ContinuousBlock:
 
     def latch(self, t: float, every: bool = False) -> None:
         """Take every held input whose hold instant k T is t (``every``: all of them, at the start)."""
+        due = {}        # per period T: whether t is one of its instants
         for key, T, src, o, f in self._holds:
-            n = round(t / T)
-            if every or abs(t - n * T) <= 1e-9 * T:
+            if T not in due:
+                due[T] = every or abs(t - round(t / T) * T) <= 1e-9 * T
+            if due[T]:
                 self.latched[key] = self._source_value(key, src, o, f)
 
     def next_latch(self, t: float) -> float:

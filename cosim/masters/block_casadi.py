@@ -19,6 +19,10 @@ uses the component-by-component numpy path.
 A form with a fourth argument, f(t, x, u, d), takes the component's ``discrete_state()`` (a
 mode that changes only at events, e.g. the cell transport's phase): d is appended to P and
 read from the component at every ``set_outside`` (the master restarts the solver at events).
+
+Components with state-event indicators may give them as CasADi too (``casadi_indicators``,
+z(t, x, u[, d])); when all of them do, Z(t, X, P) is composed the same way and the compiled
+RODAS4 library checks it after every step (cosim.masters.compiled_rodas ``rodas_run``).
 """
 from __future__ import annotations
 
@@ -104,6 +108,13 @@ class CompiledBlock:
         self.J = ca.Function("block_J", [t, X, P], [ca.densify(ca.jacobian(dX, X))], opts)
         self.G = ca.Function("block_G", [t, X, P], [ca.vertcat(*ys), ca.vertcat(*us)], opts)
         self.Ft = ca.Function("block_Ft", [t, X, P], [ca.densify(ca.jacobian(dX, t))], opts)
+        # the indicators Z(t, X, P) when every component with indicators gives them in CasADi
+        zforms = {k: block.comps[k].casadi_indicators() for k in block._with_indicators}
+        self.Z = None
+        self.loop_in_c = all(f is not None for f in zforms.values())   # the compiled step loop may run to a bound
+        if zforms and self.loop_in_c:
+            z = [zforms[k](t, xs[k], us[k], d_of[k]) if k in d_of else zforms[k](t, xs[k], us[k]) for k in zforms]
+            self.Z = ca.Function("block_Z", [t, X, P], [ca.densify(ca.vertcat(*z))], opts)
         self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
         self._F, self._J, self._G, self._Ft = (_Buffered(f, [self._t, self._x, self._p])
                                                for f in (self.F, self.J, self.G, self.Ft))

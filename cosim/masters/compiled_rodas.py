@@ -7,9 +7,18 @@ a fixed C kernel beside them does one whole controlled step: J = dF/dX and F_t =
 err = RMS(K_6 / (atol + rtol max(|y0|, |y1|))) and the step-size control with rejections, then
 F(t1, y1), the slope at the end for the Hermite dense output.  Coefficients, norm and control
 are those of ``rodas`` (passed in from there, not retyped), so the compiled step is the Python
-step to round-off (pivoting and summation order differ from LAPACK's and numpy's).  Python
-keeps the step loop: after every step the master checks the state-event indicators on the
-Hermite interpolant, as with the Python step.
+step to round-off (pivoting and summation order differ from LAPACK's and numpy's).
+
+The step loop runs in C too (``rodas_run``, ``CompiledRodas.run``): one call steps from t to the
+solver's bound (the next event of the master) and returns there, or at the first step whose end
+shows an indicator sign change (the rule of ``hybrid.sign_changed``), with that step's Hermite
+data, so the master locates the root on the interpolant by Brent's method as after a single
+step; a step-count bound and the ``t + h == t`` guard are inside.  The indicators are evaluated
+after every accepted step: compiled with the block (Z(t, X, P) from the components'
+``casadi_indicators``) or, where a component gives none, by a call back into Python
+(``ctypes``).  With the block's G (outputs and inputs) and F also in the library
+(``block_outputs``, ``block_rhs``), loading the block and the indicators' inputs cost one C call
+each instead of CasADi's virtual machine.
 
 The library is built with the system C compiler (``CC``, default ``cc``) once per block
 signature: the SHA-256 of the generated source and the compiler command names a file in
@@ -150,6 +159,59 @@ CASADI_SYMBOL_EXPORT int block_rhs(const double *t, const double *x, const doubl
   arg_[0] = t; arg_[1] = x; arg_[2] = p; res_[0] = out;
   return %(f)s(arg_, res_, iw_, w_, 0);
 }
+
+#define NZC %(nz)d
+/* Some indicator nonzero in za has another sign in zb (hybrid.sign_changed, NaN included). */
+static int rodas_sign_changed(const double *za, const double *zb, int nz) {
+  for (int i = 0; i < nz; i++) {
+    double a = za[i], b = zb[i];
+    if (a != 0.0 && (a != a || (a > 0.0 ? !(b > 0.0) : !(b < 0.0)))) return 1;
+  }
+  return 0;
+}
+
+/* Steps from (t, y, f) = (io[0], y, f) towards t_bound = io[1] until t_bound, the first sign change
+   of the io[15] indicators between two step ends (z in: at t; z_old out: at the last step's
+   start) or io[10] steps.  The indicators are the compiled Z(t, X, P) or, without it, zfun(t),
+   which writes them into z from the step end left in y (returning nonzero on failure).  y, f, z are left at the last step's end, y_old, f_old, z_old at its
+   start (the Hermite data); io[0] t, io[2] the next h_abs (kept at the size wanted before a step
+   cut short by the bound), io[3] that step's rejection, io[11] the last step's start, io[12]
+   steps, io[13] F evaluations, io[14] Jacobians.  Returns 0 (t_bound), 3 (sign change), 4 (step
+   bound), or rodas_step's 1 / 2. */
+CASADI_SYMBOL_EXPORT int rodas_run(const double *p, double *y, double *f, const double *atol, double *y_old,
+                                   double *f_old, double *z, double *z_old, double *io, int (*zfun)(double)) {
+  const double t_bound = io[1];
+  const int nz = (int)io[15];
+  int steps = 0, code = 0;
+  double nfev = 0.0, njev = 0.0;
+  io[11] = io[0];
+  for (;;) {
+    if (!(io[0] < t_bound)) { code = 0; break; }
+    if (steps >= (int)io[10]) { code = 4; break; }
+    for (int i = 0; i < N; i++) { y_old[i] = y[i]; f_old[i] = f[i]; }
+    for (int i = 0; i < nz; i++) z_old[i] = z[i];
+    double t_old = io[0], wanted = io[2];
+    code = rodas_step(p, y_old, f_old, atol, y, f, io);
+    nfev += io[8]; njev += io[9];
+    if (code) {       /* y, f as at the start of the failed step */
+      for (int i = 0; i < N; i++) { y[i] = y_old[i]; f[i] = f_old[i]; }
+      break;
+    }
+    steps++;
+    double t_new = t_old + io[5], h_next = io[6];
+    if (t_new == t_bound && t_new - t_old < wanted && h_next < wanted) h_next = wanted;
+    io[0] = t_new; io[2] = h_next; io[3] = io[7]; io[11] = t_old;
+    if (nz == 0) continue;
+#if NZC > 0
+    if (rodas_eval(%(z)s, t_new, y, p, z)) { code = 2; break; }
+#else
+    if (zfun == 0 || zfun(t_new)) { code = 2; break; }
+#endif
+    if (rodas_sign_changed(z_old, z, nz)) { code = 3; break; }
+  }
+  io[12] = steps; io[13] = nfev; io[14] = njev;
+  return code;
+}
 """
 
 
@@ -157,16 +219,20 @@ def _numbers(values) -> str:
     return ", ".join(repr(float(v)) for v in np.ravel(values))
 
 
-def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None) -> str:
+def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None,
+           Z: ca.Function | None = None) -> str:
     """C of F, J, F_t (CasADi) and the RODAS4 kernel for a block of F's size; with G (the block's
-    outputs and inputs) also ``block_outputs``."""
+    outputs and inputs) also ``block_outputs``, ``block_rhs`` and the step loop ``rodas_run``
+    (Z: the block's indicators, none when absent)."""
     n = F.sparsity_in(1).numel()
     cg = ca.CodeGenerator("rodas_block", {"with_header": False, "casadi_real": "double"})
-    funs = (F, J, Ft) if G is None else (F, J, Ft, G)
+    funs = tuple(f for f in (F, J, Ft, G, Z) if f is not None)
     for f in funs:
         cg.add(f)
+    nz = 0 if Z is None else Z.sparsity_out(0).numel()
     kernel = _KERNEL % {
-        "outputs": "" if G is None else _OUTPUTS % {"g": G.name(), "f": F.name()},
+        "outputs": "" if G is None else _OUTPUTS % {"g": G.name(), "f": F.name(), "nz": nz,
+                                                    "z": "" if Z is None else Z.name()},
         "n": n, "alpha": _numbers(rodas.ALPHA), "gamma_i": _numbers(rodas.GAMMA_I), "a": _numbers(rodas.A),
         "c": _numbers(rodas.C), "m": _numbers(rodas.M), "gamma": rodas.GAMMA, "safety": rodas.SAFETY,
         "min_factor": rodas.MIN_FACTOR, "max_factor": rodas.MAX_FACTOR, "exponent": -1.0 / rodas.ORDER_ESTIMATE,
@@ -188,20 +254,23 @@ class Kernel:
         self.fn = self.lib.rodas_step
         self.fn.argtypes = [ctypes.c_void_p] * 7
         self.fn.restype = ctypes.c_int
-        self.outputs = self.rhs = None      # block_outputs(t, X, P, Y, U), block_rhs(t, X, P, F) when built with G
+        # block_outputs(t, X, P, Y, U), block_rhs(t, X, P, F) and rodas_run when built with G
+        self.outputs = self.rhs = self.run = None
         if outputs:
-            self.outputs, self.rhs = self.lib.block_outputs, self.lib.block_rhs
+            self.outputs, self.rhs, self.run = self.lib.block_outputs, self.lib.block_rhs, self.lib.rodas_run
             self.outputs.argtypes, self.rhs.argtypes = [ctypes.c_void_p] * 5, [ctypes.c_void_p] * 4
-            self.outputs.restype = self.rhs.restype = ctypes.c_int
+            self.run.argtypes = [ctypes.c_void_p] * 10
+            self.outputs.restype = self.rhs.restype = self.run.restype = ctypes.c_int
         self.n, self.path, self.compile_s = n, path, compile_s
 
 
-def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None) -> Kernel | None:
+def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None,
+               Z: ca.Function | None = None) -> Kernel | None:
     """The compiled RODAS4 step for these block functions (and G's ``block_outputs``), from the
     cache or built now; None (logged) when CasADi cannot generate C for them or the C compiler
     is missing or fails."""
     try:
-        src = source(F, J, Ft, G)
+        src = source(F, J, Ft, G, Z)
     except RuntimeError as exc:      # a function CasADi's code generator does not support
         log.warning("no compiled RODAS4 step (code generation: %s); the Python step is used", str(exc)[:300])
         return None
@@ -234,15 +303,68 @@ class CompiledRodas(Rodas):
     at every step: the master sets it at loads), ``counter`` gets nfev / njev (the block)."""
 
     def __init__(self, kernel: Kernel, fun, t0, y0, t_bound, p: np.ndarray, counter=None, rtol=1e-3, atol=1e-6,
-                 first_step=None):
+                 first_step=None, nz: int = 0, indicators=None):
         n = len(y0)
-        self._atol, self._io = np.zeros(n), np.zeros(10)
+        self._atol, self._io = np.zeros(n), np.zeros(16)
         super().__init__(fun, t0, y0, t_bound, jac=None, rtol=rtol, atol=atol, first_step=first_step)
         self._y, self._f0 = np.zeros(n), np.zeros(n)
         self._y_new, self._f_new = np.zeros(n), np.zeros(n)
         self._p = p
         self._args = [a.ctypes.data for a in (p, self._y, self._f0, self._atol, self._y_new, self._f_new, self._io)]
         self._fn, self._counter = kernel.fn, counter
+        self._run = kernel.run
+        if self._run is not None:
+            self._ry, self._rf, self._ry_old, self._rf_old = (np.zeros(n) for _ in range(4))
+            self.z, self.z_old = np.zeros(nz), np.zeros(nz)
+            self._io[15] = nz
+            self._zfun = self._callback(indicators) if indicators is not None else None
+            self._run_args = [a.ctypes.data for a in (p, self._ry, self._rf, self._atol, self._ry_old, self._rf_old,
+                                                      self.z, self.z_old, self._io)] + [self._zfun]
+
+    def _callback(self, indicators):
+        """zfun for ``rodas_run``: the indicators ``indicators(t, y)`` (Python) at a step end into
+        ``z``.  An exception is kept and raised again after the C call (ctypes cannot pass it)."""
+        self._error = None
+
+        def zfun(t):
+            try:
+                self.z[:] = indicators(t, self._ry)
+                return 0
+            except Exception as exc:       # noqa: BLE001 - re-raised by ``run``
+                self._error = exc
+                return 1
+        return ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double)(zfun)
+
+    def run(self, z: np.ndarray, max_steps: int) -> tuple[int, bool]:
+        """Steps towards ``t_bound`` in one C call (``rodas_run``) until it, the first sign change of
+        the compiled indicators (``z``: their values at the start) or ``max_steps`` steps.  Leaves the
+        solver at the last step's end with its Hermite interpolant, ``z`` / ``z_old`` the indicators
+        at the last step's end / start; returns the number of steps and whether an indicator
+        changed sign over the last one.  Raises RuntimeError on a step
+        that does not advance time or a failed evaluation (the messages of ``step``)."""
+        io = self._io
+        self._ry[:] = self.y
+        self._rf[:] = self.f
+        self.z[:] = z
+        io[0], io[1], io[2], io[3], io[10] = self.t, self.t_bound, self.h_abs, self._rejected, max_steps
+        code = self._run(*self._run_args)
+        if self._zfun is not None and self._error is not None:
+            error, self._error = self._error, None
+            raise error
+        steps = int(io[12])
+        if self._counter is not None:
+            self._counter.nfev += int(io[13])
+            self._counter.njev += int(io[14])
+        if steps:
+            self.t_old, self.t, self.h_abs, self._rejected = io[11], io[0], io[2], bool(io[3])
+            self.y, self.f = self._ry.copy(), self._rf.copy()
+            self._sol = HermiteDense(self.t_old, self.t, self._ry_old.copy(), self.y, self._rf_old.copy(), self.f)
+            if not self.t < self.t_bound:
+                self.status = "finished"
+        if code in (1, 2):
+            raise RuntimeError("step size does not advance time" if code == 1 else
+                               "the compiled block failed to evaluate")
+        return steps, code == 3
 
     def _begin(self, rtol, atol, first_step) -> None:
         super()._begin(rtol, atol, first_step)

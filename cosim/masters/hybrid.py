@@ -64,7 +64,9 @@ tolerance on the oscillator is 4.2-4.8 with rtol = 0.1 tol, so it is handed rtol
 at a smaller trajectory error (BENCHMARKS.md, issue 14 eighth session).  With a compiled block the whole
 step runs in C (cosim.masters.compiled_rodas: generated with the block's F, J and F_t, built by
 gcc once per block signature and cached outside the run; ``compiled_step: false`` keeps the
-Python step, which is also the fallback when no compiler works).  Interleaved on the main job
+Python step, which is also the fallback when no compiler works); the step loop to the next event
+runs in the same C library (one call per event interval, the indicators checked after every step;
+the master option ``compiled_loop=False`` keeps one call per step).  Interleaved on the main job
 (13 s, ideal camera, issue 14 ninth session): simulation CPU 0.56x the Python step's at the
 same cell-trajectory error; a cache miss costs ~10 s of gcc CPU at set-up.
 
@@ -193,7 +195,7 @@ class HybridMaster(Master):
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
-                 jit=False, co_simulate=(), event_grid=4, compiled_step=True):
+                 jit=False, co_simulate=(), event_grid=4, compiled_step=True, compiled_loop=True):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
         cont, disc, cosim = classify(system, tuple(co_simulate or ()))
@@ -209,9 +211,12 @@ class HybridMaster(Master):
         self._keeps_step = self.solver_class in (Radau, Rodas)   # solvers whose step size survives a restart
         self._cvodes = None
         c = self.block.compiled
-        self._kernel = kernel_for(c.F, c.J, c.Ft, c.G) if method == "Rodas" and self.compiled and compiled_step else None
+        self._kernel = kernel_for(c.F, c.J, c.Ft, c.G, c.Z) if method == "Rodas" and self.compiled and compiled_step \
+            else None
         if self._kernel is not None:
             c.bind(self._kernel)     # the block's F and G in the same C library
+        # the step loop in C to the next event (indicators compiled, or called back in Python)
+        self._loop_in_c = self._kernel is not None and bool(compiled_loop)
         if method == "CVODES":
             if not self.compiled:
                 raise ValueError("hybrid method CVODES needs a compiled block (every component with a CasADi form)")
@@ -276,9 +281,11 @@ class HybridMaster(Master):
             self._rodas.reset(t, X, t_bound, rtol, atol, **opts)
             self._solver = self._rodas
         elif self._kernel is not None:     # the whole step in C (cosim.masters.compiled_rodas)
-            self._solver = self._rodas = CompiledRodas(self._kernel, self.block.rhs, t, X, t_bound,
-                                                       self.block.compiled._p, counter=self.block, rtol=rtol,
-                                                       atol=atol, **opts)
+            c = self.block.compiled
+            self._solver = self._rodas = CompiledRodas(self._kernel, self.block.rhs, t, X, t_bound, c._p,
+                                                       counter=self.block, rtol=rtol, atol=atol,
+                                                       nz=len(self.block.indicators(t, X)), **opts,
+                                                       indicators=None if c.loop_in_c else self.block.indicators)
         elif self.solver_class is Rodas:   # a Rosenbrock step needs the Jacobian at its own start
             ft = self.block.compiled.time_derivative if self.compiled else None
             self._solver = self._rodas = Rodas(self.block.rhs, t, X, t_bound, rtol=rtol, atol=atol,
@@ -319,6 +326,29 @@ class HybridMaster(Master):
         if self._keeps_step and s.t == s.t_bound and s.t - t_old < wanted:
             s.h_abs = max(s.h_abs, wanted)   # cut short by the bound, not by the error: keep the size
         self._last_h = s.h_abs
+
+    def _run_solver(self):
+        """The compiled step loop (``CompiledRodas.run``) from the solver's time to its bound or to
+        the first step whose end shows an indicator sign change; that step's root is then located
+        on its Hermite interpolant as after a single step (``_root``)."""
+        s = self._solver
+        t_old = s.t
+        try:
+            steps, changed = s.run(self._z, min(self.max_steps - self.solver_steps + 1, 2 ** 31 - 1))
+        except RuntimeError as exc:
+            raise ComponentError(self.block.names[0], f"hybrid solver failed after t = {t_old:.6g} s: {exc}") from None
+        self.solver_steps += steps
+        if self.solver_steps > self.max_steps:
+            raise ComponentError(self.block.names[0], f"hybrid master exceeded max_steps = {self.max_steps} at t = {s.t:.6g} s")
+        self._dense = s.dense_output()
+        self._last_h = s.h_abs
+        if changed:        # located as after a single step (the Python indicators on the interpolant)
+            self._z = s.z_old.copy()
+            self._pending = self._root(s.t_old, s.t)
+            if self._pending is None:
+                self._z = self._z_next
+        elif self.block.has_indicators:
+            self._z = s.z.copy()
 
     def _state_at(self, t):
         s = self._solver
@@ -371,6 +401,9 @@ class HybridMaster(Master):
                 return te
             if s.t >= t_end or s.status != "running":
                 break
+            if self._loop_in_c:
+                self._run_solver()
+                continue
             a = s.t
             self._step_solver(a)
             self._pending = self._root(a, s.t)
