@@ -18,7 +18,10 @@ after every accepted step: compiled with the block (Z(t, X, P) from the componen
 ``casadi_indicators``) or, where a component gives none, by a call back into Python
 (``ctypes``).  With the block's G (outputs and inputs) and F also in the library
 (``block_outputs``, ``block_rhs``), loading the block and the indicators' inputs cost one C call
-each instead of CasADi's virtual machine.
+each instead of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issue 14
+tenth session, scenarios/results/bench/i14_s10a, interleaved at load 7-10): simulation CPU 0.79x
+the ninth session's, the framework's CPU per event 0.66x, every recorded array bit-identical; the
+per-step Python overhead the loop removes was small next to the C step itself.
 
 The library is built with the system C compiler (``CC``, default ``cc``) once per block
 signature: the SHA-256 of the generated source and the compiler command names a file in
