@@ -19,6 +19,10 @@ uses the component-by-component numpy path.
 A form with a fourth argument, f(t, x, u, d), takes the component's ``discrete_state()`` (a
 mode that changes only at events, e.g. the cell transport's phase): d is appended to P and
 read from the component at every ``set_outside`` (the master restarts the solver at events).
+
+Components with state-event indicators may give them as CasADi too (``casadi_indicators``,
+z(t, x, u[, d])); when all of them do, Z(t, X, P) is composed the same way and the compiled
+RODAS4 library checks it after every step (cosim.masters.compiled_rodas ``rodas_run``).
 """
 from __future__ import annotations
 
@@ -104,6 +108,13 @@ class CompiledBlock:
         self.J = ca.Function("block_J", [t, X, P], [ca.densify(ca.jacobian(dX, X))], opts)
         self.G = ca.Function("block_G", [t, X, P], [ca.vertcat(*ys), ca.vertcat(*us)], opts)
         self.Ft = ca.Function("block_Ft", [t, X, P], [ca.densify(ca.jacobian(dX, t))], opts)
+        # the indicators Z(t, X, P) when every component with indicators gives them in CasADi
+        zforms = {k: block.comps[k].casadi_indicators() for k in block._with_indicators}
+        self.Z = None
+        self.loop_in_c = all(f is not None for f in zforms.values())   # the compiled step loop may run to a bound
+        if zforms and self.loop_in_c:
+            z = [zforms[k](t, xs[k], us[k], d_of[k]) if k in d_of else zforms[k](t, xs[k], us[k]) for k in zforms]
+            self.Z = ca.Function("block_Z", [t, X, P], [ca.densify(ca.vertcat(*z))], opts)
         self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
         self._F, self._J, self._G, self._Ft = (_Buffered(f, [self._t, self._x, self._p])
                                                for f in (self.F, self.J, self.G, self.Ft))
@@ -112,6 +123,29 @@ class CompiledBlock:
         self._parts = [(comp, sl, slice(int(y[k]), int(y[k + 1])), slice(int(u[k]), int(u[k + 1])))
                        for k, (comp, sl) in enumerate(zip(block.comps, block.slices))]
         self._uslices = [p[3] for p in self._parts]
+        self._kernel = None
+
+    def bind(self, kernel) -> None:
+        """Evaluate F and G in C (``block_rhs`` / ``block_outputs`` of the compiled RODAS4 library,
+        the same expressions as CasADi's virtual machine evaluates) and make every block
+        component's ``y`` and ``u`` views of G's output buffers, so a ``load`` writes them in one
+        call instead of a copy per component.  ``inputs`` evaluates G into separate buffers."""
+        self._kernel = kernel
+        ny, nu = int(self._yoff[-1]), int(self._uoff[-1])
+        self._Yb, self._Ub, self._Ys, self._Us, self._Fb = (np.zeros(k) for k in (ny, nu, ny, nu, self.block.n))
+        self._views = []
+        for comp, sl, ys, us in self._parts:
+            y, u = self._Yb[ys], self._Ub[us]
+            y[:], u[:] = comp.y, comp.u
+            comp.y, comp.u = y, u
+            self._views.append((comp, sl, y, u))
+        self._load_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Yb, self._Ub)]
+        self._in_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Ys, self._Us)]
+        self._rhs_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Fb)]
+
+    def _c(self, fn, args) -> None:
+        if fn(*args):
+            raise FloatingPointError("the compiled block failed to evaluate")
 
     def set_outside(self) -> None:
         """P from the current outputs of the outside sources (held inputs: their latched values;
@@ -127,11 +161,17 @@ class CompiledBlock:
         """Every block input at (t, X) (outside ones as last set), the components left as they are."""
         self._t[0] = t
         self._x[:] = X
+        if self._kernel is not None:
+            self._c(self._kernel.outputs, self._in_args)
+            return self._Us
         return self._G()[1].ravel()
 
     def rhs(self, t: float, X: np.ndarray) -> np.ndarray:
         self._t[0] = t
         self._x[:] = X
+        if self._kernel is not None:
+            self._c(self._kernel.rhs, self._rhs_args)
+            return self._Fb.copy()
         return self._F()[0].ravel().copy()
 
     def jacobian(self, t: float, X: np.ndarray) -> np.ndarray:
@@ -149,6 +189,12 @@ class CompiledBlock:
         """Set every block component's state, outputs and inputs at (t, X)."""
         self._t[0] = t
         self._x[:] = X
+        if self._kernel is not None:   # y and u are written in place (``bind``); x: views of one copy
+            self._c(self._kernel.outputs, self._load_args)
+            Xc = X.copy()
+            for comp, sl, y, u in self._views:
+                comp.x, comp.t, comp.y, comp.u = Xc[sl], t, y, u   # re-bound: a rollback's set_state replaces them
+            return
         Y, U = self._G()
         Y, U = Y.ravel(), U.ravel()
         for comp, sl, ys, us in self._parts:
