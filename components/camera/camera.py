@@ -184,6 +184,7 @@ class Camera(DiscreteComponent):
         self.background = None
         if p.fidelity == "render":
             self.background = self.renderer.background_frame(self.rng, int(p.background_frames))
+            self.renderer.cached_map = True     # the cell's image from its cached profile
             self.prescan = Prescan(self.renderer)
         else:
             if p.shape_method != "contour" or p.sigma_denoise != 2.0:   # what the noise model was calibrated with

@@ -128,8 +128,11 @@ class Renderer:
     exposure: float = 1e-3
     roi_centre: tuple[float, float] = (0.0, 0.0)
     supersample: int = 4
+    cached_map: bool = False            # cell_map from a cached CellProfile (the camera's frames)
+    map_tolerance: float = 1e-4         # px: largest boundary shift of a reused profile
 
     def __post_init__(self):
+        self._profile = None
         p = self.objective.pixel_size
         W, H = self.sensor.width, self.sensor.height
         self.p = p
@@ -192,7 +195,23 @@ class Renderer:
         return rho, L, r0, r1, c0, c1
 
     def cell_map(self, cell: CellState) -> tuple[int, int, np.ndarray]:
-        """Pixel-integrated, blurred stain map C_px on a patch: (row0, col0, patch)."""
+        """Pixel-integrated, blurred stain map C_px on a patch: (row0, col0, patch); with
+        ``cached_map`` interpolated from the cell's cached pixel-integrated profile
+        (:class:`CellProfile`) when its shape is within ``map_tolerance`` of the cached one."""
+        if self.cached_map:
+            rho, L, r0, r1, c0, c1 = self._patch(cell)
+            if math.hypot(*L) <= self.p:
+                prof = self._profile
+                if prof is None or prof.boundary_shift(cell, rho) > self.map_tolerance * self.p:
+                    prof = self._profile = CellProfile(self, cell, rho)
+                C = prof.evaluate(self, cell, L, r0, r1, c0, c1)
+                if C is not None:
+                    return r0, c0, C
+        return self.cell_map_direct(cell)
+
+    def cell_map_direct(self, cell: CellState) -> tuple[int, int, np.ndarray]:
+        """C_px on the patch by the image formation of the module docstring: the stain on the
+        s-times supersampled pixel grid, the FFT blur, the block average."""
         ob = self.objective
         rho, L, r0, r1, c0, c1 = self._patch(cell)
         # a blur wider than 3 px makes supersampling pointless: the stain is already smooth
@@ -289,3 +308,80 @@ class Renderer:
     @property
     def polarity(self) -> int:
         return 1 if self.scene.contrast == "fluorescent" else -1
+
+
+def _bspline_weights(f: float) -> tuple[float, float, float, float]:
+    """Cubic B-spline weights of the coefficients i - 1 .. i + 2 at i + f, 0 <= f < 1."""
+    g = 1.0 - f
+    f2, f3 = f * f, f * f * f
+    return g * g * g / 6.0, (3.0 * f3 - 6.0 * f2 + 4.0) / 6.0, (-3.0 * f3 + 3.0 * f2 + 3.0 * f + 1.0) / 6.0, f3 / 6.0
+
+
+_GAUSS2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))     # 2-point Gauss-Legendre on [0, 1]
+
+
+class CellProfile:
+    """The cell's pixel-integrated, blurred stain as a smooth function of the offset of a pixel
+    centre from the cell centre, for one shape (a, b, angle) and defocus rho, without motion:
+
+        P(u) = (1/s^2) sum_{m,n} (C * PSF)(u + d_mn),   d_mn the s x s sub-pixel offsets,
+
+    the renderer's own C_px (Renderer.cell_map_direct) at a pixel whose centre lies u from the
+    cell's.  It is computed once on the cell-centred grid u = k h (h = p / s, the same
+    supersampling, stain and FFT blur) and held as cubic B-spline coefficients
+    (scipy.ndimage.spline_filter); a frame evaluates the spline at its pixel centres (spacing s
+    nodes, so one fractional offset per axis: 4 strided slices per axis) and averages the
+    constant-velocity motion over the exposure by 2-point Gauss-Legendre quadrature on
+    sub-segments of at most h.  The spline's error is that of the cubic interpolation of a
+    function blurred by the PSF and the pixel box (tests/test_render_cache.py bounds it against
+    the direct map).  A profile is reused while the boundary of the new shape lies within
+    ``map_tolerance`` px of the cached one, |da| + |db| + (a - b)|d angle| + |d rho|: a held
+    cell's shape changes by far less from frame to frame, its position by ~0.1 px."""
+
+    def __init__(self, r: "Renderer", cell: CellState, rho: float):
+        ob, p = r.objective, r.p
+        self.a, self.b, self.angle, self.rho = cell.a, cell.b, cell.angle, rho
+        s = 1 if rho > 3 * p else 2 * r.supersample       # twice the direct map's: 2-4x closer to the
+        h = p / s                                          # converged pixel integral than it (tested)
+        # reach of the blurred cell + 1 px of motion + the spline's support, in nodes
+        K = int(math.ceil((max(cell.a, cell.b) + 4 * ob.psf_sigma + rho + 7 * p) / h))
+        t = (np.arange(2 * K + s) - K - (s - 1) / 2) * h     # the box means of s samples land on nodes
+        C = ellipse_stain(t[None, :], -t[:, None], cell.a, cell.b, cell.angle, h, r.scene.profile)
+        B = blur(C, h, ob.psf_sigma, rho)
+        P = np.lib.stride_tricks.sliding_window_view(B, (s, s)).mean(axis=(2, 3))
+        self.coef = ndimage.spline_filter(P, order=3, mode="mirror")
+        self.s, self.h, self.K = s, h, K       # node k <-> offset (k - K) h (columns: +x, rows: -y)
+
+    def boundary_shift(self, cell: CellState, rho: float) -> float:
+        """Bound on the boundary displacement (m) between this profile's shape and ``cell``'s."""
+        dphi = abs((cell.angle - self.angle + math.pi / 2) % math.pi - math.pi / 2)
+        return (abs(cell.a - self.a) + abs(cell.b - self.b) + (cell.a - cell.b) * dphi
+                + abs(rho - self.rho))
+
+    def evaluate(self, r: "Renderer", cell: CellState, L, r0, r1, c0, c1) -> np.ndarray | None:
+        """C_px on rows r0..r1-1, columns c0..c1-1 of the ROI, motion L = (Lx, Ly) over the
+        exposure (None if the patch leaves the profile's grid).  The quadrature points' spline
+        weights are summed into one small kernel over coefficient offsets, applied to strided
+        slices of the coefficients (pixel centres are s nodes apart)."""
+        Lx, Ly = L
+        m = int(math.ceil(math.hypot(Lx, Ly) / self.h)) if (Lx or Ly) else 0
+        taus = (0.0,) if m == 0 else [(j + g) / m - 0.5 for j in range(m) for g in _GAUSS2]
+        # node coordinates of the first pixel centre, rows (offset -y) and columns (offset +x)
+        tw = [-(r.yc[r0] - (cell.y + tau * Ly)) / self.h + self.K for tau in taus]
+        tu = [(r.xc[c0] - (cell.x + tau * Lx)) / self.h + self.K for tau in taus]
+        iw, iu = [math.floor(t) for t in tw], [math.floor(t) for t in tu]
+        w0, u0 = min(iw) - 1, min(iu) - 1
+        kernel = np.zeros((max(iw) + 3 - w0, max(iu) + 3 - u0))
+        for t_w, i_w, t_u, i_u in zip(tw, iw, tu, iu):
+            kernel[i_w - 1 - w0:i_w + 3 - w0, i_u - 1 - u0:i_u + 3 - u0] += np.outer(
+                _bspline_weights(t_w - i_w), _bspline_weights(t_u - i_u))
+        kernel /= len(taus)
+        s, nr, nc = self.s, r1 - r0, c1 - c0
+        N0, N1 = self.coef.shape
+        if w0 < 0 or u0 < 0 or w0 + kernel.shape[0] + s * (nr - 1) > N0 or u0 + kernel.shape[1] + s * (nc - 1) > N1:
+            return None
+        out = np.zeros((nr, nc))
+        for (dw, du), k in np.ndenumerate(kernel):
+            if k != 0.0:
+                out += k * self.coef[w0 + dw:w0 + dw + s * (nr - 1) + 1:s, u0 + du:u0 + du + s * (nc - 1) + 1:s]
+        return out
