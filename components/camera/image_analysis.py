@@ -90,6 +90,7 @@ sigma_r = p / sqrt 12.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -256,6 +257,30 @@ def _otsu(v: np.ndarray, nbins: int = 256) -> float:
     return float(centres[int(np.argmax(var))])
 
 
+@lru_cache(maxsize=8)
+def _gaussian_weights(sigma: float, truncate: float) -> np.ndarray:
+    """The normalised 1-D Gaussian of scipy.ndimage.gaussian_filter (radius int(truncate sigma
+    + 1/2)), made once: the separable filter is then two correlate1d passes (mode reflect)."""
+    x = np.arange(-int(truncate * sigma + 0.5), int(truncate * sigma + 0.5) + 1, dtype=float)
+    w = np.exp((-0.5 / (sigma * sigma) * x) * x)
+    w /= w.sum()
+    w.flags.writeable = False
+    return w
+
+
+def _fill_holes(obj: np.ndarray) -> np.ndarray:
+    """ndimage.binary_fill_holes(obj) (4-connected holes) by one labelling of the complement:
+    its components that touch the array's border are outside, the others are holes."""
+    lab, n = ndimage.label(~obj, structure=_STRUCT4)
+    if n == 0:
+        return obj.copy()
+    outside = np.zeros(n + 1, bool)
+    for edge in (lab[0], lab[-1], lab[:, 0], lab[:, -1]):
+        outside[edge] = True
+    outside[0] = False                  # the object itself
+    return ~outside[lab]
+
+
 def _percentile(v: np.ndarray, q: float) -> float:
     """np.percentile(v, q) (linear interpolation) by a partial sort of the two neighbours."""
     n = v.size
@@ -345,7 +370,8 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
     dg = np.diff(g[::2], axis=1)
     sigma_n = math.sqrt(0.5 * float(np.vdot(dg, dg)) / dg.size)
     if sigma_denoise > 0:
-        den = ndimage.gaussian_filter(g, sigma_denoise, truncate=3.0)
+        w = _gaussian_weights(float(sigma_denoise), 3.0)
+        den = ndimage.correlate1d(ndimage.correlate1d(g, w, axis=0), w, axis=1)
         sigma_d = sigma_n / (2 * math.sqrt(math.pi) * sigma_denoise)
     else:
         den, sigma_d = g, sigma_n
@@ -375,7 +401,7 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
     H, W = g.shape
     if sl[0].start == 0 or sl[1].start == 0 or sl[0].stop == H or sl[1].stop == W:
         return _not_found("edge", area=float(areas[k - 1]))
-    obj = ndimage.binary_fill_holes(labels[sl] == k)
+    obj = _fill_holes(labels[sl] == k)
     vals = den[sl][obj]
     top = _percentile(vals, 95)
     snr = (top - med) / sigma_d

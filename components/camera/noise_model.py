@@ -66,6 +66,7 @@ defocus's extra noise, motion-blur biases, outliers.
 from __future__ import annotations
 
 import argparse
+import bisect
 import json
 import math
 from pathlib import Path
@@ -193,6 +194,21 @@ def radius_gain(renderer, n_frames: int = 200, seed: int = 0, D: float = 0.1, R_
     return {"R_gain": list(R_grid), "gain_error_R": k, "gain_error_R_se": se, "radius_error_R": r_rel}
 
 
+class _Cubic:
+    """A piecewise cubic (scipy PPoly, here PCHIP) evaluated at one point in Python floats:
+    the interval's polynomial by Horner's rule, as PPoly does, without its array call."""
+
+    def __init__(self, pp):
+        self.x = [float(v) for v in pp.x]
+        self.c = [[float(v) for v in col] for col in np.asarray(pp.c).T]
+
+    def __call__(self, v: float) -> float:
+        i = min(max(bisect.bisect_right(self.x, v) - 1, 0), len(self.c) - 1)
+        d = v - self.x[i]
+        c0, c1, c2, c3 = self.c[i]
+        return ((c0 * d + c1) * d + c2) * d + c3
+
+
 class ContourGain:
     """The contour's calibrated size errors of a calibration entry, against the true radius R:
     the D gain 1 + k(R) (mean measured D / true D) and the radius bias (mean measured radius
@@ -211,9 +227,9 @@ class ContourGain:
             Rm = R * (1.0 + np.asarray(entry["radius_error_R"], float))
             if np.any(np.diff(Rm) <= 0):
                 raise ValueError("measured radius not increasing with the true one in the calibration")
-            self._k = PchipInterpolator(R, entry["gain_error_R"]), R[0], R[-1]
-            self._to_measured = PchipInterpolator(R, Rm), R[0], R[-1]
-            self._to_true = PchipInterpolator(Rm, R), Rm[0], Rm[-1]
+            self._k = _Cubic(PchipInterpolator(R, entry["gain_error_R"])), R[0], R[-1]
+            self._to_measured = _Cubic(PchipInterpolator(R, Rm)), R[0], R[-1]
+            self._to_true = _Cubic(PchipInterpolator(Rm, R)), Rm[0], Rm[-1]
 
     def k(self, R: float) -> float:
         """Gain error of the contour's D for a cell of true radius R."""

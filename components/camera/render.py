@@ -380,8 +380,8 @@ class CellProfile:
         N0, N1 = self.coef.shape
         if w0 < 0 or u0 < 0 or w0 + kernel.shape[0] + s * (nr - 1) > N0 or u0 + kernel.shape[1] + s * (nc - 1) > N1:
             return None
-        out = np.zeros((nr, nc))
-        for (dw, du), k in np.ndenumerate(kernel):
-            if k != 0.0:
-                out += k * self.coef[w0 + dw:w0 + dw + s * (nr - 1) + 1:s, u0 + du:u0 + du + s * (nc - 1) + 1:s]
-        return out
+        c = self.coef[w0:, u0:]
+        st0, st1 = c.strides          # view [dw, du, i, j] = coef[w0 + dw + s i, u0 + du + s j]
+        view = np.lib.stride_tricks.as_strided(c, (*kernel.shape, nr, nc), (st0, st1, s * st0, s * st1),
+                                               writeable=False)
+        return np.tensordot(kernel, view, axes=2)
