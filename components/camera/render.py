@@ -129,7 +129,7 @@ class Renderer:
     roi_centre: tuple[float, float] = (0.0, 0.0)
     supersample: int = 4
     cached_map: bool = False            # cell_map from a cached CellProfile (the camera's frames)
-    map_tolerance: float = 1e-4         # px: largest boundary shift of a reused profile
+    map_tolerance: float = 3e-4         # px: largest boundary shift of a reused profile (CellProfile)
 
     def __post_init__(self):
         self._profile = None
@@ -335,8 +335,12 @@ class CellProfile:
     sub-segments of at most h.  The spline's error is that of the cubic interpolation of a
     function blurred by the PSF and the pixel box (tests/test_render_cache.py bounds it against
     the direct map).  A profile is reused while the boundary of the new shape lies within
-    ``map_tolerance`` px of the cached one, |da| + |db| + (a - b)|d angle| + |d rho|: a held
-    cell's shape changes by far less from frame to frame, its position by ~0.1 px."""
+    ``map_tolerance`` px of the cached one, delta = |da| + |db| + (a - b)|d angle| + |d rho|; the
+    image is then that of a shape whose D differs by at most ~delta / R (3.7e-5 for a 5 um cell
+    at the default 3e-4 px, against 1.0e-3 for the s.e. of a main-job level mean) and whose
+    centre is exact.  The main job's held cell changes its shape by a median 7e-5 px (90 %:
+    2.6e-4 px) per frame: at 1e-4 px the profile was rebuilt on 423 of its 781 frames, at 3e-4 px
+    on 13 (scenarios/results/bench/i14_s10c/README.md)."""
 
     def __init__(self, r: "Renderer", cell: CellState, rho: float):
         ob, p = r.objective, r.p
