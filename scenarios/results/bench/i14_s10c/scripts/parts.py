@@ -43,7 +43,6 @@ xs = r.to_object(c0 - 0.5 + (np.arange((c1 - c0) * s) + 0.5) / s, 0)[0]
 ys = r.to_object(0, r0 - 0.5 + (np.arange((r1 - r0) * s) + 0.5) / s)[1]
 Cs = timed("    stain", lambda c: ellipse_stain((xs - c.x)[None, :], (ys - c.y)[:, None], c.a, c.b, c.angle, h))
 Bs = [blur(C, h, r.objective.psf_sigma, 0.0, (c.vx * r.exposure, 0)) for C, c in zip(Cs, cells)]
-k = iter(range(n))
 timed("    blur", lambda c: blur(Cs[0], h, r.objective.psf_sigma, 0.0, (c.vx * r.exposure, 0)))
 timed("    bin", lambda c: bin_pixels(Bs[0], s))
 rng = np.random.default_rng(0)
