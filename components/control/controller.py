@@ -476,7 +476,7 @@ class TrackerController(DiscreteComponent):
         else:
             used = False
         # the position this frame shows: the associated centroid, else the tracker's prediction
-        self._y_frame = xm if used and new else (float(tr.kx.x[0]) if tr.kx is not None else 0.0)
+        self._y_frame = xm if used and new else (tr.kx.estimate(0) if tr.kx is not None else 0.0)
         raw = sat = 0.0
         law_on = self.sup.control_enabled and tr.active and tr.confirmed and p.law != "off"
         if law_on:
@@ -505,9 +505,9 @@ class TrackerController(DiscreteComponent):
         x_est, y_est = tr.position if active else (0.0, 0.0)
         xs_est = 0.0
         if active:
-            w = tr.kx.x
+            kx = tr.kx
             G = self._gain(max(self.e_used, p.strain_rate_min))
-            xs_est = float((G * w[self.n_w - 1] if self.lags else G * self.delta) + w[-1])
+            xs_est = float((G * kx.estimate(self.n_w - 1) if self.lags else G * self.delta) + kx.estimate(-1))
         self.y[self._out_index] = (         # in the order of _WRITTEN
             _clip(p.bias_command + 0.5 * self.delta, p.command_min, p.command_max),
             _clip(p.bias_command - 0.5 * self.delta, p.command_min, p.command_max),

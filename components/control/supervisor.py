@@ -150,7 +150,7 @@ class Supervisor:
                     self._lose(t, strain_rate, NEVER_ARRIVED)
                 return
             x, y = tracker.position
-            ys = float(tracker.ky.x[1])
+            ys = tracker.ky.estimate(1)
             if tracker.confirmed and abs(x) < c.capture_radius and abs(y - ys) < c.capture_radius:
                 self.capture_time = t
                 self._enter(Phase.HOLD, t)

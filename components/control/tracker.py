@@ -50,7 +50,9 @@ The tracker does not fail: it reports (``lost``, ``reason``).
 """
 from __future__ import annotations
 
+import cmath
 import math
+from operator import mul
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Callable, Sequence
@@ -79,8 +81,98 @@ class DiscreteModel:
         self.Qc = np.asarray(Qc, float)
         self.driven = bool(np.any(self.B))
         self.modal = None            # (eigenbasis tuple) or False: see LinearKalman._modal_basis
-        self.transition: dict = {}   # round(dt, 12) -> (Phi, Gam)
-        self.noise: dict = {}        # round(dt, 12) -> Qd
+        self.block = None            # (a, s, tail, B_0) of a block-triangular A (_block_triangular_basis)
+        self.transition: dict = {}   # round(dt, 12) -> (Phi, Gam's first column, Gam) as Python floats
+        self.noise: dict = {}        # round(dt, 12) -> Qd as Python floats
+
+
+class _Tail:
+    """The lower block A2 of a block-triangular model (its lag chain and offset, which do not
+    depend on e) with B's rows on it: eigenbasis A2 = V diag(l) V^-1 and, per interval,
+    Phi_2 = V diag(exp(l dt)) V^-1 and Gam_2 = V diag(expm1(l dt) / l) V^-1 B_2, shared by
+    every strain rate's model."""
+
+    def __init__(self, lam: list, V: list, Vi: list, B2: list):
+        self.lam, self.V, self.Vi = lam, V, Vi
+        self.ViB = [[_dot(row, col) for col in zip(*B2)] for row in Vi]
+        self.steps: dict = {}
+
+    def transition(self, dt: float) -> tuple:
+        """(Phi_2, Gam_2, exp(l dt), expm1(l dt) / l) over dt (cached on dt to 1e-12 s)."""
+        key = round(dt, 12)
+        hit = self.steps.get(key)
+        if hit is None:
+            ex = [cmath.exp(l * dt) for l in self.lam]
+            ph = [_phi1(l, dt) for l in self.lam]
+            Phi = [[_dot([v * e for v, e in zip(row, ex)], col).real for col in zip(*self.Vi)] for row in self.V]
+            Gam = [[_dot([v * f for v, f in zip(row, ph)], col).real for col in zip(*self.ViB)] for row in self.V]
+            hit = (Phi, Gam, ex, ph)
+            if len(self.steps) > 64:
+                self.steps.clear()
+            self.steps[key] = hit
+        return hit
+
+
+_TAILS: dict = {}      # (A2, B2) entries -> _Tail, or False (A2 not diagonalisable by eig)
+
+
+def _tail(A2: list, B2: list):
+    """The :class:`_Tail` of (A2, B2), kept per matrix pair, or False when the eigenvector
+    matrix of A2 is singular or not finite."""
+    key = (tuple(map(tuple, A2)), tuple(map(tuple, B2)))
+    hit = _TAILS.get(key)
+    if hit is None:
+        lam, V = np.linalg.eig(np.array(A2))
+        hit = False
+        if np.all(np.isfinite(V)):
+            try:
+                hit = _Tail(lam.astype(complex).tolist(), V.astype(complex).tolist(),
+                            np.linalg.inv(V).astype(complex).tolist(), B2)
+            except np.linalg.LinAlgError:
+                pass
+        if len(_TAILS) > 256:
+            _TAILS.clear()
+        _TAILS[key] = hit
+    return hit
+
+
+def _block_triangular_basis(A: list, B: list):
+    """(l, W, W^-1, s, tail) as Python lists of A = [[a, r'], [0, A2]] (first column zero below
+    the diagonal: the saddle row on top of states that do not see it, the tracker's x and y
+    models), from the eigenbasis of A2 (:class:`_Tail`); None when A has not that form or
+    l_j = a.
+
+    Eigenvectors: (1, 0) for l = a, and (s_j, V_j) for l_j of A2 with s_j = r'V_j / (l_j - a);
+    so W = [[1, s'], [0, V]] and W^-1 = [[1, -s'V^-1], [0, V^-1]] (no eig of A itself)."""
+    if len(A) < 2 or any(row[0] != 0.0 for row in A[1:]):
+        return None
+    tail = _tail([row[1:] for row in A[1:]], B[1:])
+    if tail is False:
+        return None
+    lam2, V, Vi = tail.lam, tail.V, tail.Vi
+    a, r = A[0][0], A[0][1:]
+    if any(l == a for l in lam2):
+        return None
+    s = [_dot(r, col) / (l - a) for l, col in zip(lam2, zip(*V))]
+    W = [[1.0 + 0j] + s] + [[0j] + row for row in V]
+    Wi = [[1.0 + 0j] + [-_dot(s, col) for col in zip(*Vi)]] + [[0j] + row for row in Vi]
+    return [complex(a)] + lam2, W, Wi, s, tail
+
+
+def _phi1(z: complex, dt: float) -> complex:
+    """expm1(z dt) / z, dt where z == 0 (expm1 of a complex argument by its real and imaginary
+    parts: expm1(x) cos y - 2 sin^2(y / 2) + i exp(x) sin y)."""
+    if z == 0:
+        return dt
+    x, y = z.real * dt, z.imag * dt
+    if y == 0.0:
+        return math.expm1(x) / z
+    return complex(math.expm1(x) * math.cos(y) - 2.0 * math.sin(0.5 * y) ** 2, math.exp(x) * math.sin(y)) / z
+
+
+def _cond_1(W: list, Wi: list) -> float:
+    """|W|_1 |W^-1|_1 (largest column sums of the moduli)."""
+    return max(sum(abs(v) for v in col) for col in zip(*W)) * max(sum(abs(v) for v in col) for col in zip(*Wi))
 
 
 class LinearKalman:
@@ -101,12 +193,17 @@ class LinearKalman:
     ``van_loan``, exact up to round-off times cond(W); a model whose eigenvector matrix is
     ill-conditioned (cond_1(W) = |W|_1 |W^-1|_1 > ``MODAL_COND_MAX``, e.g. a critically damped
     stage, which is not diagonalisable) is discretised by those matrix exponentials instead.
+    A block-triangular A (the tracker's models: the saddle row on top of the lag chain and the
+    offset) gets its eigenbasis in closed form from the chain's, which does not depend on e
+    (:func:`_block_triangular_basis`); other models by ``numpy.linalg.eig``.
     (Phi, Gam) and Qd are kept apart: the input segments need only the first, the covariance
     only the whole interval's Qd.
 
-    A scalar measurement of one state (H a unit row, the tracker's case) takes the same
-    arithmetic without the matrix products that only pick the state out: nu = z - x_i,
-    S = P_ii + R, K = P[:, i] / S (the products with the unit row are exact).
+    A scalar measurement of one state (H a unit row, the tracker's case) is filtered on Python
+    floats (the models are 2-6 states, where numpy's per-call cost is most of the work): nu =
+    z - x_i, S = P_ii + R, K = P[:, i] / S, the Joseph form as (I - K e_i') P (I - K e_i')' +
+    K R K' element by element; predict and the input segments as the same sums.  The same
+    arithmetic as the matrix products up to the order of the additions (round-off).
     """
 
     MODAL_COND_MAX = 1e6
@@ -115,12 +212,38 @@ class LinearKalman:
         self.use_model(DiscreteModel(A, B, Qc))
         self.H = np.atleast_2d(np.asarray(H, float))
         self.R = np.atleast_2d(np.asarray(R, float))
-        self.x = np.asarray(x0, float).copy()
-        self.P = np.asarray(P0, float).copy()
-        n = len(self.x)
+        self.x = x0
+        self.P = P0
+        n = len(self._x)
         self._eye = np.eye(n)
         unit = self.H.shape[0] == 1 and np.count_nonzero(self.H) == 1 and self.H.max() == 1.0
         self._i = int(np.argmax(self.H[0])) if unit else None      # the measured state
+        self._r = float(self.R[0, 0])
+
+    # the state and covariance are kept as Python floats (lists); read and set as arrays
+    @property
+    def x(self) -> np.ndarray:
+        return np.array(self._x)
+
+    @x.setter
+    def x(self, value):
+        self._x = np.asarray(value, float).ravel().tolist()
+
+    @property
+    def P(self) -> np.ndarray:
+        return np.array(self._P)
+
+    @P.setter
+    def P(self, value):
+        self._P = np.asarray(value, float).tolist()
+
+    def estimate(self, i: int) -> float:
+        """x_i."""
+        return self._x[i]
+
+    def variance(self, i: int) -> float:
+        """P_ii."""
+        return self._P[i][i]
 
     def use_model(self, model: "DiscreteModel"):
         """Switch to ``model``, keeping the discretisations it already holds."""
@@ -128,29 +251,31 @@ class LinearKalman:
         self.A, self.B, self.Qc = model.A, model.B, model.Qc
 
     def _modal_basis(self):
-        """(l, W, W^-1 B, W^-1 Qc W^-H, W^H) of A, or False when W is ill-conditioned."""
+        """(l, W, W^-1 B, W^-1 Qc W^-H, W^-1) of A as Python lists of complex, or False when W
+        is ill-conditioned.  A block-triangular A also keeps (a, s, tail) in ``model.block``."""
         m = self.model
         if m.modal is None:
-            lam, W = np.linalg.eig(self.A)
-            if not np.all(np.isfinite(W)):
+            B = self.B.tolist()
+            basis = _block_triangular_basis(self.A.tolist(), B)
+            if basis is None:
+                lam, W = np.linalg.eig(self.A)
+                if np.all(np.isfinite(W)):
+                    try:
+                        basis = (lam.astype(complex).tolist(), W.astype(complex).tolist(),
+                                 np.linalg.inv(W).astype(complex).tolist())
+                    except np.linalg.LinAlgError:
+                        pass
+            if basis is None or not _cond_1(basis[1], basis[2]) <= self.MODAL_COND_MAX:
                 m.modal = False
             else:
-                try:
-                    Wi = np.linalg.inv(W)
-                except np.linalg.LinAlgError:
-                    Wi = None
-                if Wi is None or np.abs(W).sum(0).max() * np.abs(Wi).sum(0).max() > self.MODAL_COND_MAX:
-                    m.modal = False
-                else:
-                    m.modal = (lam, W, Wi @ self.B, Wi @ self.Qc @ Wi.conj().T, W.conj().T, Wi)
+                lam, W, Wi = basis[:3]
+                if len(basis) > 3:
+                    m.block = (lam[0].real, basis[3], basis[4], B[0])
+                WiB = [[_dot(row, col) for col in zip(*B)] for row in Wi]
+                WiQ = [[_dot(row, col) for col in zip(*self.Qc.tolist())] for row in Wi]
+                Qm = [[_dot(row, [v.conjugate() for v in other]) for other in Wi] for row in WiQ]
+                m.modal = (lam, W, WiB, Qm, Wi)
         return m.modal
-
-    @staticmethod
-    def _phi1(z, dt):
-        """expm1(z dt) / z, dt where z == 0."""
-        zero = z == 0
-        safe = np.where(zero, 1.0, z)
-        return np.where(zero, dt, np.expm1(safe * dt) / safe)
 
     @staticmethod
     def _cached(cache, dt, compute):
@@ -165,47 +290,77 @@ class LinearKalman:
         return hit
 
     def _transition(self, dt):
-        """(Phi, Gam) over dt, cached per model."""
+        """(Phi's rows, Gam's first column, Gam's rows) over dt as Python floats, cached per model."""
         return self._cached(self.model.transition, dt, self._transition_now)
 
     def _transition_now(self, dt):
         basis = self._modal_basis()
         if not basis:
-            return zoh(self.A, self.B, dt)
-        lam, W, WiB, _, _, Wi = basis
-        return ((W * np.exp(lam * dt)) @ Wi).real, (W @ (self._phi1(lam, dt)[:, None] * WiB)).real
+            Phi, Gam = zoh(self.A, self.B, dt)
+            return Phi.tolist(), Gam[:, 0].tolist(), Gam.tolist()
+        if self.model.block is not None:
+            Phi, Gam = self._block_transition(dt)
+        else:
+            lam, W, WiB, _, Wi = basis
+            ex = [cmath.exp(l * dt) for l in lam]
+            ph = [_phi1(l, dt) for l in lam]
+            Wex = [[w * e for w, e in zip(row, ex)] for row in W]
+            Phi = [[_dot(row, col).real for col in zip(*Wi)] for row in Wex]
+            PB = [[p * v for v in row] for p, row in zip(ph, WiB)]
+            Gam = [[_dot(row, col).real for col in zip(*PB)] for row in W]
+        return Phi, [row[0] for row in Gam], Gam
+
+    def _block_transition(self, dt):
+        """(Phi, Gam) of a block-triangular model: the tail's rows shared (:class:`_Tail`), the
+        first row Phi_00 = exp(a dt), Phi_0k = sum_j s_j (exp(l_j dt) - exp(a dt)) (V^-1)_jk,
+        Gam_0 = phi(a) B_0 + sum_j s_j (phi(l_j) - phi(a)) (V^-1 B_2)_j, phi(l) = expm1(l dt) / l."""
+        a, s, tail, B0 = self.model.block
+        Phi2, Gam2, ex2, ph2 = tail.transition(dt)
+        ea, pa = math.exp(a * dt), _phi1(a, dt)
+        d = [sj * (e - ea) for sj, e in zip(s, ex2)]
+        g = [sj * (f - pa) for sj, f in zip(s, ph2)]
+        Phi = [[ea] + [_dot(d, col).real for col in zip(*tail.Vi)]] + [[0.0] + row for row in Phi2]
+        Gam = [[(pa * b0 + _dot(g, col)).real for b0, col in zip(B0, zip(*tail.ViB))]] + Gam2
+        return Phi, Gam
 
     def _noise(self, dt):
-        """Qd over dt, cached per model."""
+        """Qd's rows over dt as Python floats, cached per model."""
         return self._cached(self.model.noise, dt, self._noise_now)
 
     def _noise_now(self, dt):
         basis = self._modal_basis()
         if not basis:
-            return van_loan(self.A, self.Qc, dt)[1]
-        lam, W, _, Qm, WH, _ = basis
-        Qd = (W @ (Qm * self._phi1(lam[:, None] + lam.conj()[None, :], dt)) @ WH).real
-        return 0.5 * (Qd + Qd.T)
+            return van_loan(self.A, self.Qc, dt)[1].tolist()
+        lam, W, _, Qm, _ = basis
+        lc = [l.conjugate() for l in lam]
+        F = [[q * _phi1(l + c, dt) for q, c in zip(row, lc)] for l, row in zip(lam, Qm)]
+        WH = [[v.conjugate() for v in row] for row in W]                 # rows of conj(W)
+        Tm = [[_dot(row, w) for w in WH] for row in F]                    # F W^H
+        Q = [[_dot(row, col).real for col in zip(*Tm)] for row in W]      # W F W^H
+        n = len(Q)
+        return [[0.5 * (Q[j][k] + Q[k][j]) for k in range(n)] for j in range(n)]
 
     def _disc(self, dt):
-        """(Phi, Qd, Gam) over dt."""
-        Phi, Gam = self._transition(dt)
-        return Phi, self._noise(dt), Gam
+        """(Phi, Qd, Gam) over dt as arrays."""
+        Phi, _, Gam = self._transition(dt)
+        return np.array(Phi), np.array(self._noise(dt)), np.array(Gam)
 
     def propagate(self, x, segments) -> np.ndarray:
         """x after the held-input segments [(duration, u), ...] of dx/dt = A x + B u (exact,
         with the cached discretisations)."""
-        x = np.asarray(x, float)
+        x = [float(v) for v in x]
         for dur, u in segments:
             if dur > 0.0:
-                Phi, Gam = self._transition(dur)
-                x = Phi @ x + Gam[:, 0] * u
-        return x
+                Phi, gam, _ = self._transition(dur)
+                x = [_dot(row, x) + g * u for row, g in zip(Phi, gam)]
+        return np.array(x)
 
     def predict(self, dt: float, segments: Sequence[tuple[float, float]] | None = None):
         if dt <= 0.0:
             return
-        Phi = self._transition(dt)[0]
+        if self._i is not None and self.model.B.shape[1] == 1:
+            return self._predict_scalar(dt, segments)
+        Phi = np.array(self._transition(dt)[0])
         x_new = Phi @ self.x
         if segments and self.model.driven:
             t_left = dt
@@ -213,38 +368,85 @@ class LinearKalman:
                 if dur <= 0.0:
                     continue
                 t_left -= dur
-                Gam = self._transition(dur)[1]
-                Phi_rest = self._transition(t_left)[0] if t_left > 1e-15 else self._eye
+                Gam = np.array(self._transition(dur)[2])
+                Phi_rest = np.array(self._transition(t_left)[0]) if t_left > 1e-15 else self._eye
                 x_new = x_new + Phi_rest @ (Gam @ np.atleast_1d(u))
         self.x = x_new
-        P = Phi @ self.P @ Phi.T + self._noise(dt)
+        P = Phi @ self.P @ Phi.T + np.array(self._noise(dt))
         self.P = 0.5 * (P + P.T)
+
+    def _predict_scalar(self, dt, segments):
+        """predict on Python floats (one input; class docstring)."""
+        Phi = self._transition(dt)[0]
+        x = self._x
+        x_new = [_dot(row, x) for row in Phi]
+        if segments and self.model.driven:
+            t_left = dt
+            for dur, u in segments:
+                if dur <= 0.0:
+                    continue
+                t_left -= dur
+                g = [v * u for v in self._transition(dur)[1]]
+                if t_left > 1e-15:
+                    g = [_dot(row, g) for row in self._transition(t_left)[0]]
+                x_new = [a + b for a, b in zip(x_new, g)]
+        self._x = x_new
+        Qd = self._noise(dt)
+        cols = list(zip(*self._P))
+        M = [[_dot(row, col) for col in cols] for row in Phi]              # Phi P
+        Pn = [[_dot(mrow, prow) + q for prow, q in zip(Phi, qrow)] for mrow, qrow in zip(M, Qd)]
+        n = len(x_new)
+        for j in range(n):                 # 0.5 (P + P')
+            rj = Pn[j]
+            for k in range(j):
+                rj[k] = Pn[k][j] = 0.5 * (rj[k] + Pn[k][j])
+        self._P = Pn
 
     def innovation(self, z):
         if self._i is not None:
             i = self._i
-            return np.array([float(z[0]) - self.x[i]]), np.array([[self.P[i, i] + self.R[0, 0]]])
+            return np.array([float(z[0]) - self._x[i]]), np.array([[self._P[i][i] + self._r]])
         nu = np.atleast_1d(z) - self.H @ self.x
         S = self.H @ self.P @ self.H.T + self.R
         return nu, S
 
     def nis(self, z) -> float:
         """nu' S^-1 nu of the measurement z."""
-        nu, S = self.innovation(z)
         if self._i is not None:
-            return float(nu[0] * (nu[0] / S[0, 0]))
+            i = self._i
+            nu = float(z[0]) - self._x[i]
+            return nu * (nu / (self._P[i][i] + self._r))
+        nu, S = self.innovation(z)
         return float(nu @ np.linalg.solve(S, nu))
 
     def update(self, z):
-        nu, S = self.innovation(z)
         if self._i is not None:
-            K = (self.P[:, self._i] * (1.0 / S[0, 0]))[:, None]
-        else:
-            K = self.P @ self.H.T @ np.linalg.inv(S)
+            return self._update_scalar(float(z[0]))
+        nu, S = self.innovation(z)
+        K = self.P @ self.H.T @ np.linalg.inv(S)
         self.x = self.x + K @ nu
         IKH = self._eye - K @ self.H
         self.P = IKH @ self.P @ IKH.T + K @ self.R @ K.T      # Joseph form
         return nu, S
+
+    def _update_scalar(self, z):
+        """update for a unit-row H on Python floats (class docstring)."""
+        i, r, P = self._i, self._r, self._P
+        nu = z - self._x[i]
+        S = P[i][i] + r
+        inv_S = 1.0 / S
+        K = [row[i] * inv_S for row in P]
+        self._x = [xj + kj * nu for xj, kj in zip(self._x, K)]
+        Pi = P[i]
+        M = [[pjk - kj * pik for pjk, pik in zip(row, Pi)] for row, kj in zip(P, K)]   # (I - K e_i') P
+        self._P = [[ml - mrow[i] * kl + kj * r * kl for ml, kl in zip(mrow, K)] for mrow, kj in zip(M, K)]
+        return np.array([nu]), np.array([[S]])
+
+
+def _dot(a, b) -> float:
+    """sum_k a_k b_k of two sequences of numbers (left to right on Python 3.11; 3.12's sum()
+    compensates: a different round-off)."""
+    return sum(map(mul, a, b))
 
 
 def plain_x_model(e: float, q_position: float, q_xs: float):
@@ -333,11 +535,11 @@ class SaddleTracker:
 
     @property
     def position(self) -> tuple[float, float]:
-        return float(self.kx.x[0]), float(self.ky.x[0])
+        return self.kx.estimate(0), self.ky.estimate(0)
 
     @property
     def position_sigma(self) -> float:
-        return float(np.sqrt(max(self.kx.P[0, 0], self.ky.P[0, 0])))
+        return math.sqrt(max(self.kx.variance(0), self.ky.variance(0)))
 
     # ---- one frame -----------------------------------------------------------------
     def _start_y(self, y_meas, e):
