@@ -46,3 +46,26 @@ def test_plain_y_model_zero_eigenvalue():
     Phi, Qd, _ = _kalman(A, B, Qc)._disc(0.02)
     assert Qd[1, 1] == pytest.approx(1e-11 * 0.02, rel=1e-13)
     assert Phi[0, 0] == pytest.approx(np.exp(-30.0 * 0.02), rel=1e-14)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_block_triangular_closed_form_equals_expm_with_dense_noise(seed):
+    """The closed-form eigenbasis of A = [[a, r'], [0, A2]] (the first row on top of a tail with
+    a complex pair) and the tail-shared Phi, Gam and Qd equal the matrix exponentials, with a
+    dense Qc coupling the first state to the tail, and the same tail reused at another a."""
+    rng = np.random.default_rng(seed)
+    A2 = np.array([[-40.0, -300.0, 0.0], [300.0, -40.0, 0.0], [0.0, 25.0, -60.0]])
+    B = rng.normal(size=(4, 1))
+    L = rng.normal(size=(4, 4)) * 1e-6
+    Qc = L @ L.T
+    for a in (18.5, -7.0):
+        A = np.zeros((4, 4))
+        A[0, 0], A[0, 1:], A[1:, 1:] = a, rng.normal(size=3) * 50.0, A2
+        k = _kalman(A, B, Qc)
+        assert k._modal_basis() and k.model.block is not None      # the closed-form path
+        for dt in (1e-3, 1 / 60):
+            Phi, Qd, Gam = k._disc(dt)
+            Phi0, Qd0 = van_loan(A, Qc, dt)
+            Gam0 = zoh(A, B, dt)[1]
+            for got, ref in ((Phi, Phi0), (Qd, Qd0), (Gam, Gam0)):
+                assert np.abs(got - ref).max() <= 1e-11 * np.abs(ref).max()

@@ -79,9 +79,9 @@ class DiscreteModel:
         self.A = np.asarray(A, float)
         self.B = np.asarray(B, float).reshape(self.A.shape[0], -1)
         self.Qc = np.asarray(Qc, float)
-        self.driven = bool(np.any(self.B))
+        self.driven = bool(self.B.any())
         self.modal = None            # (eigenbasis tuple) or False: see LinearKalman._modal_basis
-        self.block = None            # (a, s, tail, B_0) of a block-triangular A (_block_triangular_basis)
+        self.block = None            # (a, s, tail, B_0, W^-1_0, Qc, V^-1 Qc_2 V^-H) of a block-triangular A
         self.transition: dict = {}   # round(dt, 12) -> (Phi, Gam's first column, Gam) as Python floats
         self.noise: dict = {}        # round(dt, 12) -> Qd as Python floats
 
@@ -111,6 +111,17 @@ class _Tail:
                 self.steps.clear()
             self.steps[key] = hit
         return hit
+
+    def noise(self, Qm2: list, dt: float) -> tuple:
+        """(F_2, Qd_2): F_2 = [Qm2_jp phi(l_j + conj l_p)] and Qd_2 = V F_2 V^H (symmetrised), the
+        lower block's Qd for Qm2 = V^-1 Qc_2 V^-H (the model's: its noise varies with e)."""
+        lc = [l.conjugate() for l in self.lam]
+        F = [[q * _phi1(l + c, dt) for q, c in zip(row, lc)] for l, row in zip(self.lam, Qm2)]
+        WH = [[v.conjugate() for v in row] for row in self.V]
+        Tm = [[_dot(row, w) for w in WH] for row in F]
+        Q = [[_dot(row, col).real for col in zip(*Tm)] for row in self.V]
+        n = len(Q)
+        return F, [[0.5 * (Q[j][k] + Q[k][j]) for k in range(n)] for j in range(n)]
 
 
 _TAILS: dict = {}      # (A2, B2) entries -> _Tail, or False (A2 not diagonalisable by eig)
@@ -255,7 +266,7 @@ class LinearKalman:
         is ill-conditioned.  A block-triangular A also keeps (a, s, tail) in ``model.block``."""
         m = self.model
         if m.modal is None:
-            B = self.B.tolist()
+            B, Qc = self.B.tolist(), self.Qc.tolist()
             basis = _block_triangular_basis(self.A.tolist(), B)
             if basis is None:
                 lam, W = np.linalg.eig(self.A)
@@ -269,12 +280,17 @@ class LinearKalman:
                 m.modal = False
             else:
                 lam, W, Wi = basis[:3]
-                if len(basis) > 3:
-                    m.block = (lam[0].real, basis[3], basis[4], B[0])
-                WiB = [[_dot(row, col) for col in zip(*B)] for row in Wi]
-                WiQ = [[_dot(row, col) for col in zip(*self.Qc.tolist())] for row in Wi]
-                Qm = [[_dot(row, [v.conjugate() for v in other]) for other in Wi] for row in WiQ]
-                m.modal = (lam, W, WiB, Qm, Wi)
+                if len(basis) > 3:          # block-triangular: the tail's parts are shared
+                    Vi = basis[4].Vi
+                    ViQ = [[_dot(row, col) for col in zip(*[r[1:] for r in Qc[1:]])] for row in Vi]
+                    Qm2 = [[_dot(row, [v.conjugate() for v in other]) for other in Vi] for row in ViQ]
+                    m.block = (lam[0].real, basis[3], basis[4], B[0], Wi[0], Qc, Qm2)
+                    m.modal = (lam, W, None, None, Wi)
+                else:
+                    WiB = [[_dot(row, col) for col in zip(*B)] for row in Wi]
+                    WiQ = [[_dot(row, col) for col in zip(*Qc)] for row in Wi]
+                    Qm = [[_dot(row, [v.conjugate() for v in other]) for other in Wi] for row in WiQ]
+                    m.modal = (lam, W, WiB, Qm, Wi)
         return m.modal
 
     @staticmethod
@@ -314,7 +330,7 @@ class LinearKalman:
         """(Phi, Gam) of a block-triangular model: the tail's rows shared (:class:`_Tail`), the
         first row Phi_00 = exp(a dt), Phi_0k = sum_j s_j (exp(l_j dt) - exp(a dt)) (V^-1)_jk,
         Gam_0 = phi(a) B_0 + sum_j s_j (phi(l_j) - phi(a)) (V^-1 B_2)_j, phi(l) = expm1(l dt) / l."""
-        a, s, tail, B0 = self.model.block
+        a, s, tail, B0 = self.model.block[:4]
         Phi2, Gam2, ex2, ph2 = tail.transition(dt)
         ea, pa = math.exp(a * dt), _phi1(a, dt)
         d = [sj * (e - ea) for sj, e in zip(s, ex2)]
@@ -331,6 +347,8 @@ class LinearKalman:
         basis = self._modal_basis()
         if not basis:
             return van_loan(self.A, self.Qc, dt)[1].tolist()
+        if self.model.block is not None:
+            return self._block_noise(dt)
         lam, W, _, Qm, _ = basis
         lc = [l.conjugate() for l in lam]
         F = [[q * _phi1(l + c, dt) for q, c in zip(row, lc)] for l, row in zip(lam, Qm)]
@@ -339,6 +357,24 @@ class LinearKalman:
         Q = [[_dot(row, col).real for col in zip(*Tm)] for row in W]      # W F W^H
         n = len(Q)
         return [[0.5 * (Q[j][k] + Q[k][j]) for k in range(n)] for j in range(n)]
+
+    def _block_noise(self, dt):
+        """Qd of a block-triangular model: the lower block from the tail's basis (:class:`_Tail`)
+        and the first row of W F W^H, F_mp = (W^-1 Qc W^-H)_mp phi(l_m + conj l_p), from W's first row (1, s)
+        and W^-1's (Qd_0k = Qd_k0: the real part of a Hermitian matrix's row)."""
+        a, s, tail, _, Wi0, Qc, Qm2 = self.model.block
+        F2, Q2 = tail.noise(Qm2, dt)
+        q = [_dot(Wi0, col) for col in zip(*Qc)]                                # (W^-1 Qc)_0
+        m00 = _dot(q, [v.conjugate() for v in Wi0])
+        m0 = [_dot(q[1:], [v.conjugate() for v in row]) for row in tail.Vi]      # Qm_0j = conj Qm_j0
+        F00 = m00 * _phi1(2.0 * a, dt)
+        F0 = [mj * _phi1(a + l.conjugate(), dt) for mj, l in zip(m0, tail.lam)]
+        Fc = [mj.conjugate() * _phi1(l + a, dt) for mj, l in zip(m0, tail.lam)]
+        r0 = F00 + _dot(s, Fc)                                                  # (W_0 F)_0
+        rt = [f + _dot(s, col) for f, col in zip(F0, zip(*F2))]                 # (W_0 F)_j
+        q00 = (r0 + _dot(rt, [v.conjugate() for v in s])).real
+        q0 = [_dot(rt, [v.conjugate() for v in row]).real for row in tail.V]
+        return [[q00] + q0] + [[qk] + row for qk, row in zip(q0, Q2)]
 
     def _disc(self, dt):
         """(Phi, Qd, Gam) over dt as arrays."""
