@@ -1,6 +1,8 @@
 """cProfile of the controller's or the camera's per-frame path on a recording of record.py.
 
-    python profile_replay.py RECORDING.pkl WHICH [N_LINES]
+    python profile_replay.py RECORDING.pkl WHICH [N_LINES] [ROOT]
+
+ROOT: the tree whose `components` is imported (first on sys.path); default the installed one.
 """
 import cProfile
 import pickle
@@ -8,6 +10,8 @@ import pstats
 import sys
 
 which = sys.argv[2]
+if len(sys.argv) > 4:
+    sys.path.insert(0, sys.argv[4])
 with open(sys.argv[1], "rb") as fh:
     rec = pickle.load(fh)[which]
 if which == "controller":

@@ -2,7 +2,9 @@
 whole sample, and inside it the e estimate, the tracker step, the law, the supervisor and the
 output packing, each timed by a wrapper (time.process_time around the call).
 
-    python split_replay.py RECORDING.pkl [REPEATS]
+    python split_replay.py RECORDING.pkl [REPEATS] [ROOT]
+
+ROOT: the tree whose `components` is imported (first on sys.path); default the installed one.
 """
 import json
 import os
@@ -10,7 +12,9 @@ import pickle
 import sys
 import time
 
-from components.control.controller import TrackerController
+if len(sys.argv) > 3:
+    sys.path.insert(0, sys.argv[3])
+from components.control.controller import TrackerController  # noqa: E402
 
 rec = pickle.load(open(sys.argv[1], "rb"))["controller"]
 repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 3
@@ -48,4 +52,6 @@ for rep in range(repeats):
         total += time.process_time() - c0
     n = len(rec["frames"])
     rows.append({"total_ms": 1e3 * total / n, **{k: 1e3 * v / n for k, v in spent.items()}})
-print(json.dumps({"frames": n, "per_frame_ms": rows, "load": os.getloadavg()}))
+import components  # noqa: E402
+
+print(json.dumps({"components": components.__path__[0], "frames": n, "per_frame_ms": rows, "load": os.getloadavg()}))
