@@ -7,6 +7,9 @@
 * in closed loop with the TrackerController on the linear delayed saddle, the robust law
   holds the gain factors 0.7 and 1.3 at e T = 0.7 (42 1/s at 60 fps), where the shipped
   LQG schedule loses one of them;
+* the scheduled law (LQG below the tuning file's switch, robust above) hands over without a
+  jump in the command and holds 0.7 and 1.3 on a ramp through the switch, where the LQG alone
+  loses them;
 * the command never exceeds +-delta_max, the loop recovers from saturation, and the law has
   no state that can wind up (its command depends only on the last few measured positions
   and applied commands).
@@ -100,6 +103,45 @@ def test_the_robust_law_holds_both_gain_cases_where_the_lqg_cannot():
     assert any(run("lqg", f)["lost"].any() for f in (0.7, 1.3))
 
 
+E_SWITCH = 30.0                                    # the tuning file's robust_above at 60 fps
+
+
+def _ramp(t, t_up=2.0):
+    """e [1/s]: 20 (e T 0.33, the LQG's range) until t_up, then up at 10 1/s^2 to 40 (e T 0.67)."""
+    return 20.0 if t < t_up else min(40.0, 20.0 + 10.0 * (t - t_up))
+
+
+def _through_the_switch(law, f, sigma, duration=6.0, t_up=2.0):
+    ramp = lambda t: _ramp(t, t_up)
+    r = simulate_linear_loop(_controller(law), ramp, duration, plant_gain=f * G, lags=LAGS, x0=2.1e-6, y0=1e-6,
+                             offset=2e-6, sigma=sigma, seed=3)
+    k = int(np.argmax([ramp(t) >= E_SWITCH for t in r["t"] - T]))       # the first frame the robust law commands
+    return r, k
+
+
+def test_the_scheduled_law_hands_over_without_a_jump():
+    # noise-free, true gain 0.7 x the model's: the command's change at the switch frame is
+    # no larger than its change per frame on the ramp before it, and far below its level
+    assert TrackerController(name="c", law="scheduled", frame_rate=60.0, tuning=str(TUNED))._robust_above == E_SWITCH
+    r, k = _through_the_switch("scheduled", 0.7, 0.0, duration=2.5, t_up=1.0)
+    step = np.abs(np.diff(r["delta"]))
+    assert not r["lost"].any()
+    assert step[k - 1] <= np.max(step[k - 11:k - 1])
+    assert step[k - 1] < 1e-2 * abs(r["delta"][k - 1])
+    assert np.max(np.abs(r["x"][k:])) < 0.2e-6 and abs(r["x"][-1]) < 0.02e-6     # the robust law keeps it, trims b
+
+
+@pytest.mark.slow
+def test_the_scheduled_law_holds_both_gain_cases_through_the_switch():
+    for f in (0.7, 1.3):
+        r, k = _through_the_switch("scheduled", f, 0.3e-6)
+        assert not r["lost"].any(), f
+        held = r["t"] > 4.5                                           # at 40 1/s, robust law
+        assert float(np.sqrt(np.mean(r["x"][held] ** 2))) < 3e-6, f
+        assert abs(float(np.mean(r["x"][held]))) < 0.5e-6, f
+    assert any(_through_the_switch("lqg", f, 0.3e-6)[0]["lost"].any() for f in (0.7, 1.3))
+
+
 def test_the_command_limit_holds_and_the_loop_recovers_from_saturation():
     # the stagnation point 2 um off: holding the cell at 0 needs G delta = -2 um, and
     # delta_max = 0.012 V allows 2.24 um, so the capture transient runs into the limit
@@ -152,6 +194,9 @@ def test_bad_input_is_refused_naming_the_key(capsys):
     with pytest.raises(ParameterError) as exc:
         TrackerController(name="ctl", law="robust", frame_rate=25.0, tuning=str(TUNED))   # no 25 fps schedule
     assert exc.value.key == "robust_schedule"
+    with pytest.raises(ParameterError) as exc:
+        TrackerController(name="ctl", law="scheduled", frame_rate=60.0)                 # no switch e
+    assert exc.value.key == "robust_above"
     assert main(["tune-controller", str(ROOT / "scenarios" / "hold_and_ramp.yaml"), "--law", "mpc"]) == 2
     err = capsys.readouterr().err
     assert "--law" in err and len(err.strip().splitlines()) == 1

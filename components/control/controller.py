@@ -37,6 +37,17 @@ What it does each frame (period T = 1 / frame_rate, the camera's)
      y is the measured centroid of the frame (the tracker's prediction when none was
      associated); run as a recursion on the measured y and the APPLIED (clipped) commands,
      so nothing winds up; it works in G delta, so a change of G with the level is fed forward;
+   * ``scheduled``: ``lqg`` below e = ``robust_above`` (or the tuning file's ``robust_above``
+     at this frame rate: ~0.85 x the e the LQG holds at +-30 % in the device), ``robust`` at
+     and above it.  The LQG captures and centres the cell (it has no slow integrator: the
+     robust law's integrator mode, its pole at the design's radius bound 0.99, takes ~1 s to
+     pull in a capture offset of ~2 um); the robust law holds the top levels.  Bumpless
+     transfer: the robust recursion runs every frame on the measured y and the APPLIED
+     command whichever law is in control, so at the switch its histories are the loop's
+     (with y ~ 0 and s settled its first command is the applied one); the LQG's state is the
+     tracker's filter, which runs throughout.  The switch is a function of e alone (the
+     filter's models are cached per e): the e the laws use is the model estimate from the
+     commanded flows, smooth in time, so it does not chatter;
    * ``off``: no control (the bench's situation before its Simulink loop worked, 5.1.4).
    The differential command is limited to +-delta_max and applied around the bias:
    command_left = bias + delta/2, command_right = bias - delta/2, each clipped to
@@ -118,7 +129,7 @@ class TrackerController(DiscreteComponent):
         # ---- timing and plant model ----
         parameter("frame_rate", "Hz", 60.0, "controller rate = camera frame rate (thesis 4.3.6)", min=1e-3, max=1e5),
         parameter("latency", "s", 1.0 / 60.0, "camera latency exposure->available, design value", min=0.0, max=1.0),
-        parameter("law", "", "pid", "pid | lqr | lqg | robust | off", type="string"),
+        parameter("law", "", "pid", "pid | lqr | lqg | robust | scheduled | off", type="string"),
         parameter("plant_gain", "m/V", 20e-6, "G = dxs/ddelta about the bias (linearise_device)", min=-1.0, max=1.0),
         parameter("plant_gain_schedule", "", [], "[{strain_rate, plant_gain}]: G against e (commissioning: "
                   "the two-way plant's G falls with the flow); empty = plant_gain at every e", type="string"),
@@ -153,6 +164,8 @@ class TrackerController(DiscreteComponent):
                   "absorbs the command's effect under a gain error, ~(0.3 x 3 um)^2 per frame at e T 0.75; "
                   "with q_bias 1e-11 the linear loop loses the track, COVARIANCE, at gain x0.7 and x1.3)",
                   min=1e-14, max=1e-5),
+        parameter("robust_above", "1/s", 0.0, "scheduled law: the robust law at e >= this, the LQG below "
+                  "(0 = the tuning file's robust_above at this frame rate)", min=0.0, max=1e5),
         parameter("gain_error", "", 0.3, "lqg weight choice: robust to plant gain x(1 +- this)", min=0.0, max=0.95),
         # ---- strain rate ----
         parameter("strain_rate_source", "", "input", "input | model (commanded flows through flow_model)",
@@ -218,13 +231,17 @@ class TrackerController(DiscreteComponent):
         self._schedule = p.pid_schedule
         self._lqg_schedule = p.lqg_schedule
         self._robust_schedule = p.robust_schedule
+        self._robust_above = p.robust_above
         if p.tuning:
             self._load_tuning(p.tuning)
         self._lqg_row = schedule_interpolator(self._lqg_schedule) if self._lqg_schedule else None
-        if p.law not in ("pid", "lqr", "lqg", "robust", "off"):
-            raise ParameterError("law", p.law, "must be pid, lqr, lqg, robust or off")
+        if p.law not in ("pid", "lqr", "lqg", "robust", "scheduled", "off"):
+            raise ParameterError("law", p.law, "must be pid, lqr, lqg, robust, scheduled or off")
+        if p.law == "scheduled" and not self._robust_above > 0.0:
+            raise ParameterError("robust_above", p.robust_above, f"the scheduled law needs the e of its switch "
+                                 f"at {p.frame_rate:g} fps (parameter or the tuning file's robust_above)")
         self.robust = None
-        if p.law == "robust":
+        if p.law in ("robust", "scheduled"):
             try:
                 self.robust = RobustLaw(self._robust_schedule)
             except (TypeError, KeyError, ValueError) as exc:
@@ -304,6 +321,9 @@ class TrackerController(DiscreteComponent):
         robust = (ctrl.get("robust_schedules") or {}).get(f"{self.p.frame_rate:g}")
         if robust and not self.p.robust_schedule:
             self._robust_schedule = robust        # designed for this frame rate only
+        above = (ctrl.get("robust_above") or {}).get(f"{self.p.frame_rate:g}")
+        if above and not self.p.robust_above:
+            self._robust_above = float(above)
         for key in ("lqr_x_ref", "lqr_u_ref"):
             if key in ctrl:
                 setattr(self.p, key, float(ctrl[key]))
@@ -317,14 +337,17 @@ class TrackerController(DiscreteComponent):
         A, B = estimator_model(e, self._gain(e), self.lags)
         n = A.shape[0]
         q_bias, q_position = self.p.q_bias, self.p.q_position
-        if self.p.law == "lqg" and self._lqg_schedule:
-            _, q_bias, q_position = self._scheduled(e)
-        elif self.p.law == "robust":
+        if self._robust_in_control(e):
             q_bias = self.p.robust_q_bias
+        elif self.p.law in ("lqg", "scheduled") and self._lqg_schedule:
+            _, q_bias, q_position = self._scheduled(e)
         Qc = np.zeros((n, n))
         Qc[0, 0] = q_position
         Qc[n - 1, n - 1] = q_bias
         return A, B, Qc
+
+    def _robust_in_control(self, e) -> bool:
+        return self.p.law == "robust" or (self.p.law == "scheduled" and e >= self._robust_above)
 
     def _x_init(self, xm):
         n = self.n_w + 1
@@ -421,10 +444,11 @@ class TrackerController(DiscreteComponent):
             if ki > 0.0:    # back-calculation, tracking time 1/e
                 self.integral += (T * e) * (sat - raw) * G / (ki * e)
             return raw, sat
-        if p.law == "robust":
+        if self.robust is not None:      # run every frame: its histories are the loop's (bumpless transfer)
             raw = self.robust.command(self._y_frame, e, G * self.delta) / G
-            return raw, float(np.clip(raw, -p.delta_max, p.delta_max))
-        if p.law == "lqg":
+            if self._robust_in_control(e):
+                return raw, float(np.clip(raw, -p.delta_max, p.delta_max))
+        if p.law in ("lqg", "scheduled"):
             K, _ = self._lqg(e)
             w_pred = self.tracker.kx.propagate(w, self._segments(self.tracker.t, t))
             u_eq = -w_pred[-1] / G

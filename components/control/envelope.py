@@ -112,7 +112,7 @@ class Plan:
         if self.args.bracket:
             return tuple(self.args.bracket)
         lo, hi = self.args.capture_eT / T, self.args.top_eT / T
-        e_tuned = self.tuned.get("robust", {}).get(f"{fps:g}", 0.0) if law == "robust" else \
+        e_tuned = self.tuned.get("robust", {}).get(f"{fps:g}", 0.0) if law in ("robust", "scheduled") else \
             (self.tuned.get(law) or 0.0) / T
         return (e_tuned if lo < e_tuned < hi else lo), hi
 
@@ -346,9 +346,9 @@ def cmd_envelope(args) -> int:
             if len(args.bracket) != 2 or args.bracket[0] >= args.bracket[1]:
                 raise ScenarioError("--bracket", ",".join(map(str, args.bracket))[:40], "LO,HI with LO < HI")
         args.laws = [v.strip() for v in args.laws.split(",") if v.strip()]
-        bad = [v for v in args.laws if v not in ("pid", "lqr", "lqg", "robust")]
+        bad = [v for v in args.laws if v not in ("pid", "lqr", "lqg", "robust", "scheduled")]
         if bad or not args.laws:
-            raise ScenarioError("--laws", ",".join(bad)[:40], "laws are pid, lqr, lqg, robust")
+            raise ScenarioError("--laws", ",".join(bad)[:40], "laws are pid, lqr, lqg, robust, scheduled")
         if args.camera not in ("render", "ideal"):
             raise ScenarioError("--camera", args.camera[:20], "render or ideal")
         plan = Plan(scenario, args)
@@ -384,7 +384,7 @@ def register_cli(subparsers) -> None:
     p = subparsers.add_parser("envelope", help="highest strain rate held at constant e per frame rate and law")
     p.add_argument("scenario", help="a full-device scenario with a TrackerController (e.g. hold_and_ramp.yaml)")
     p.add_argument("--fps", default="15,60,500,1000", help="frame rates, comma-separated")
-    p.add_argument("--laws", default="lqg", help="control laws, comma-separated (pid, lqr, lqg, robust)")
+    p.add_argument("--laws", default="lqg", help="control laws, comma-separated (pid, lqr, lqg, robust, scheduled)")
     p.add_argument("--gain-factors", default="1.0,0.7,1.3", help="true / model plant gain cases, nominal first")
     p.add_argument("--hold", type=float, default=5.0, help="hold at the test level [s]")
     p.add_argument("--steps", type=int, default=3, help="constant-level steps from capture to the test level")

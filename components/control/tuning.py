@@ -726,18 +726,17 @@ def simulate_linear_loop(controller, strain_rate: float, duration: float, *, pla
 
     Plant: dx/dt = e (x - G a_n - offset), lag chain on delta = command_left - command_right,
     dy/dt = -e y; camera: the position at t_k - latency plus Gaussian noise (``sigma``, from
-    a seeded generator), found while |x| < fov_half_x.
+    a seeded generator), found while |x| < fov_half_x.  ``strain_rate`` may be a function of t
+    (a ramp: the plant's e, and the e the controller is given, follow it frame by frame).
     """
     from components.control.design_plant import saddle_actuator_model, zoh
 
     rng = np.random.default_rng(seed)
     T = controller.sample_period
     d = T if latency is None else latency
-    e = strain_rate
-    A, B = saddle_actuator_model(e, plant_gain, lags)
+    e_of = strain_rate if callable(strain_rate) else (lambda t: strain_rate)
     h = T / substeps
-    Phi, Gam = zoh(A, B, h)
-    off_step = -(math.exp(e * h) - 1.0) * offset
+    A, _ = saddle_actuator_model(float(e_of(0.0)), plant_gain, lags)
     w = np.zeros(A.shape[0])
     w[0] = x0
     y = y0
@@ -745,6 +744,10 @@ def simulate_linear_loop(controller, strain_rate: float, duration: float, *, pla
     rec = {k: [] for k in ("t", "x", "y", "x_est", "delta", "phase", "lost", "loss_reason")}
     for k in range(int(round(duration / T))):
         tk = k * T
+        if k == 0 or callable(strain_rate):
+            e = float(e_of(tk))
+            Phi, Gam = zoh(*saddle_actuator_model(e, plant_gain, lags), h)
+            off_step = -(math.exp(e * h) - 1.0) * offset
         i = int(round((tk - d) / h))
         if 0 <= i < len(x_hist):
             xm, ym = x_hist[i]

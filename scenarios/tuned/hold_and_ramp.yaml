@@ -276,6 +276,9 @@ controller:
     - 0.8159
     - 1.4101
     - 8.0
+  robust_above:
+    '15': 7.0
+    '60': 30.0
   robust_schedules:
     '15':
     - strain_rate: 1.5
