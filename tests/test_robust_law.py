@@ -24,7 +24,7 @@ import yaml
 from components.control.controller import TrackerController
 from components.control.design_plant import PlantDesign, saddle_actuator_model
 from components.control.gain_margin_bound import sampled_plant
-from components.control.robust_law import (RobustLaw, controller_polynomials, design, gain_interval,
+from components.control.robust_law import (RobustLaw, controller_polynomials, design, gain_interval, pad,
                                            plant_polynomials)
 from components.control.tuning import simulate_linear_loop
 
@@ -65,7 +65,7 @@ def _radius(rows, e, k):
 
 def test_the_schedule_holds_the_gain_interval_at_its_rows_and_between_them():
     rows = [r for r in _rows() if r["feasible"]]
-    assert rows[-1]["strain_rate"] * T > 0.75         # robust rows reach e T 0.78 (the LQG schedule: 0.58)
+    assert rows[-1]["strain_rate"] * T > 0.84         # robust rows reach e T 0.845 (the LQG schedule: 0.58)
     es = [r["strain_rate"] for r in rows]
     es += [math.sqrt(a * b) for a, b in zip(es[:-1], es[1:])]
     for e in es:
@@ -173,6 +173,20 @@ def test_the_law_has_no_state_to_wind_up():
         a.applied(s)
         b.applied(s)
     assert ua == pytest.approx(ub, rel=1e-12, abs=1e-18)
+
+
+def test_a_lower_order_row_padded_with_zeros_is_the_same_controller():
+    # the 60 fps schedule mixes order-3 rows (padded to the top rows' order) with higher ones
+    rows = [r for r in _rows() if len(r["coefficients"]) == 7][:3]
+    padded = [dict(r, coefficients=list(pad(r["coefficients"], 5))) for r in rows]
+    a, b = RobustLaw(rows), RobustLaw(padded)
+    assert b.table.shape[1] == 11
+    rng = np.random.default_rng(0)
+    for y in 1e-6 * rng.standard_normal(40):
+        ua, ub = a.command(y, 12.0, 1e-6), b.command(y, 12.0, 1e-6)
+        assert ua == pytest.approx(ub, rel=1e-12, abs=1e-18)
+        a.applied(ua)
+        b.applied(ub)
 
 
 @pytest.mark.slow

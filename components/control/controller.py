@@ -101,7 +101,7 @@ from components.control.design_plant import (PlantDesign, actuator_equilibrium, 
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
-from components.control.robust_law import N_DEN, N_NUM, RobustLaw
+from components.control.robust_law import RobustLaw
 from components.control.tuning import schedule_interpolator
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
@@ -248,9 +248,6 @@ class TrackerController(DiscreteComponent):
                 raise ParameterError("robust_schedule", str(self._robust_schedule)[:40],
                                      f"the robust law needs [{{strain_rate, coefficients}}] at {p.frame_rate:g} fps "
                                      f"(cosim tune-controller --law robust): {exc}") from None
-            if self.robust.table.ndim != 2 or self.robust.table.shape[1] != N_NUM + N_DEN:
-                raise ParameterError("robust_schedule", str(self._robust_schedule)[:40],
-                                     f"needs rows of {N_NUM + N_DEN} coefficients at {p.frame_rate:g} fps")
         if p.strain_rate_source not in ("input", "model"):
             raise ParameterError("strain_rate_source", p.strain_rate_source, "must be input or model")
         self.e_model = None

@@ -19,10 +19,12 @@ P(lam) = n_P(lam) / d_P(lam) in lam = 1/z, d_P(0) = 1.
 
 Controller
 ----------
-    D(lam) s_k = -N(lam) y_k,    D = (1 - lam)(1 + a_1 lam + .. + a_na lam^na),
-                                 N = c_0 + c_1 lam + .. + c_nb lam^nb,
+    D(lam) s_k = -N(lam) y_k,    D = (1 - lam)(1 + a_1 lam + .. + a_n lam^n),
+                                 N = c_0 + c_1 lam + .. + c_n lam^n,
 
-(lam the one-frame delay).  The factor (1 - lam) is integral action: the unknown
+(lam the one-frame delay; the order n, 3 by default, is that of a row's coefficients
+(c_0..c_n, a_1..a_n), 2 n + 1 of them; a design of order n padded with zeros is the same
+controller at order n + 1).  The factor (1 - lam) is integral action: the unknown
 stagnation offset b (xs = a_n + b) is trimmed to zero position error.  For a true gain
 k x the model's the closed-loop characteristic polynomial is chi_k = d_P D + k n_P N; the
 loop is stable iff chi_k has no root in the closed unit disk of lam.
@@ -76,8 +78,7 @@ from scipy.signal import lfilter, ss2tf
 
 from components.control.design_plant import PlantDesign, saddle_actuator_model
 
-N_NUM = 4        # c_0..c_3
-N_DEN = 3        # a_1..a_3 (besides the integrator)
+ORDER = 3        # c_0..c_3, a_1..a_3 (besides the integrator)
 TH = np.exp(1j * np.linspace(0.0, math.pi, 4001))
 
 
@@ -94,10 +95,11 @@ def plant_polynomials(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
 
 
 def controller_polynomials(p) -> tuple[np.ndarray, np.ndarray]:
-    """(N, D) ascending in lam from p = (c_0..c_nb, a_1..a_na)."""
+    """(N, D) ascending in lam from p = (c_0..c_n, a_1..a_n)."""
     p = np.asarray(p, float)
-    N = p[:N_NUM]
-    D = npoly.polymul([1.0, -1.0], np.concatenate([[1.0], p[N_NUM:]]))
+    n = (len(p) - 1) // 2
+    N = p[:n + 1]
+    D = npoly.polymul([1.0, -1.0], np.concatenate([[1.0], p[n + 1:]]))
     return N, D
 
 
@@ -162,15 +164,18 @@ def gain_interval(plant, p) -> tuple[float, float]:
             min((float(k) for k in ks if k > 1.0), default=math.inf))
 
 
-def pi_start(eT: float) -> np.ndarray:
+def pi_start(eT: float, order: int = ORDER) -> np.ndarray:
     """A PI start that holds a small e T: s = (kp + ki/(1 - lam)) y (C = -that), no extra poles."""
     kp, ki = 1.2, 0.1 * eT
-    return -np.array([kp + ki, -kp, 0.0, 0.0, 0.0, 0.0, 0.0])     # s = +(..) y: the saddle needs s beyond x
+    p = np.zeros(2 * order + 1)
+    p[:2] = kp + ki, -kp
+    return -p     # s = +(..) y: the saddle needs s beyond x
 
 
 def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.99, init=None,
-           starts: int = 2, seed: int = 0) -> dict:
-    """The least-noise robust controller at one e (see the module docstring)."""
+           starts: int = 2, seed: int = 0, order: int = ORDER) -> dict:
+    """The least-noise robust controller at one e (see the module docstring); ``init`` of a
+    lower order is padded with zeros (the same controller) to ``order``."""
     plant = plant_polynomials(d)
     ks = np.linspace(k_range[0], k_range[1], 13)
     G = abs(d.plant_gain)
@@ -187,7 +192,7 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
         excess = max(0.0, 3.0 * d.sigma_meas * gs / G / delta_max - 1.0)
         return math.log(gx) + 10.0 * excess
 
-    p0 = np.asarray(init if init is not None else pi_start(d.strain_rate * d.frame_period), float)
+    p0 = pi_start(d.strain_rate * d.frame_period, order) if init is None else pad(init, order)
     nm = dict(method="Nelder-Mead", options=dict(maxfev=1200, xatol=1e-7, fatol=1e-8, adaptive=True))
     best = minimize(cost, p0, **nm)
     rng = np.random.default_rng(seed)
@@ -203,6 +208,13 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
                 gain_interval=[round(v, 4) for v in gain_interval(plant, p)])
 
 
+def pad(p, order: int) -> np.ndarray:
+    """p of order n <= order as the same controller at ``order`` (zero coefficients appended)."""
+    p = np.asarray(p, float)
+    n = (len(p) - 1) // 2
+    return np.concatenate([p[:n + 1], np.zeros(order - n), p[n + 1:], np.zeros(order - n)])
+
+
 def coefficients_at(rows, e: float) -> np.ndarray:
     """The schedule's coefficients at e: linear in log e between rows, clamped at the ends."""
     return RobustLaw(rows).coefficients(e)
@@ -214,7 +226,7 @@ def interval_at(d: PlantDesign, rows) -> tuple[float, float]:
 
 
 def schedule(d: PlantDesign, delta_max: float, e_lo: float, e_top: float, n: int = 14, gain_at=None,
-             k_range=(0.7, 1.3), log=print, depth: int = 3) -> list:
+             k_range=(0.7, 1.3), log=print, depth: int = 3, order: int = ORDER) -> list:
     """Designs on a grid of e uniform in [e_lo, e_top] by continuation (plant gain
     ``gain_at(e)``; uniform in e, not log e: the designs change fastest near the top), then
     rows inserted where the interpolated design's gain interval misses k_range at an
@@ -224,7 +236,7 @@ def schedule(d: PlantDesign, delta_max: float, e_lo: float, e_top: float, n: int
     rows, init = [], None
 
     def row(e, init):
-        r = design(at(e), delta_max, k_range, init=init)
+        r = design(at(e), delta_max, k_range, init=init, order=order)
         log(f"  robust e = {e:8.2f} 1/s (e T {e * d.frame_period:.3f}): noise gain {r['noise_gain']:.3f}, "
             f"gain interval {r['gain_interval']}, u_rms {r['u_rms']:.3g} V, feasible {r['feasible']}")
         return dict(strain_rate=round(float(e), 4), **r)
@@ -262,7 +274,11 @@ class RobustLaw:
     def __init__(self, rows):
         rows = sorted(rows, key=lambda r: float(r["strain_rate"]))
         self.log_e = np.log([float(r["strain_rate"]) for r in rows])
-        self.table = np.array([r["coefficients"] for r in rows], float)
+        sizes = [len(r["coefficients"]) for r in rows]
+        if not sizes or min(sizes) < 3 or any(m % 2 == 0 for m in sizes):
+            raise ValueError(f"rows need 2 n + 1 coefficients (c_0..c_n, a_1..a_n), not {sizes}")
+        order = (max(sizes) - 1) // 2
+        self.table = np.array([pad(r["coefficients"], order) for r in rows], float)
         self.reset()
 
     def reset(self):

@@ -596,7 +596,7 @@ def tune(design: PlantDesign, gain_factors=GAIN_FACTORS, e_grid=None, log=print,
 
 
 def robust_schedule(design: PlantDesign, delta_max: float, gain_factors=GAIN_FACTORS, gain_at=None,
-                    eT_range=(0.1, 0.87), n: int = 10, log=print) -> dict:
+                    eT_range=(0.1, 0.87), n: int = 10, log=print, order: int = 3) -> dict:
     """The robust law's schedule at the design's frame rate (:func:`components.control.robust_law.schedule`,
     e T in ``eT_range``, holding [min, max] of the gain factors) and its robust limit: the
     highest row whose own design and interpolated midpoints below it hold the interval."""
@@ -604,7 +604,8 @@ def robust_schedule(design: PlantDesign, delta_max: float, gain_factors=GAIN_FAC
 
     T = design.frame_period
     k = (min(gain_factors), max(gain_factors))
-    rows = schedule(design, delta_max, eT_range[0] / T, eT_range[1] / T, n=n, gain_at=gain_at, k_range=k, log=log)
+    rows = schedule(design, delta_max, eT_range[0] / T, eT_range[1] / T, n=n, gain_at=gain_at, k_range=k, log=log,
+                    order=order)
     top = 0.0
     for r in rows:
         if not (r["feasible"] and r["gain_interval"][0] <= k[0] and r["gain_interval"][1] >= k[1]):
@@ -620,7 +621,7 @@ def _run_robust(args, design, name, params, delta_max, factors) -> int:
     fps = 1.0 / design.frame_period
     print(f"tune-controller {name} --law robust: {fps:g} fps, d = {design.latency * 1e3:.2f} ms, gain factors {factors}")
     res = robust_schedule(design, delta_max, factors, gain_schedule(params.get("plant_gain_schedule"), design.plant_gain),
-                          eT_range=(args.robust_eT_lo, args.robust_eT_top), n=args.robust_rows)
+                          eT_range=(args.robust_eT_lo, args.robust_eT_top), n=args.robust_rows, order=args.robust_order)
     out = Path(args.out) if args.out else Path(args.scenario).resolve().parent / "tuned" / f"{name}.yaml"
     doc = yaml.safe_load(out.read_text()) if out.is_file() else dict(scenario=str(args.scenario))
     ctrl = doc.setdefault("controller", {})
@@ -641,6 +642,9 @@ def run(args) -> int:
     if not 0.0 < args.robust_eT_lo < args.robust_eT_top < 4.0 or not 2 <= args.robust_rows <= 100:
         print(f"error: --robust-eT-lo, --robust-eT-top, --robust-rows = {args.robust_eT_lo}, {args.robust_eT_top}, "
               f"{args.robust_rows}: 0 < LO < TOP < 4, 2 to 100 rows", file=sys.stderr)
+        return 2
+    if not 1 <= args.robust_order <= 8:
+        print(f"error: --robust-order = {args.robust_order}: 1 to 8", file=sys.stderr)
         return 2
     design, name, params = design_from_scenario(Path(args.scenario))
     delta_max = parse_quantity(str(params.get("delta_max", "2 V")), "V")
@@ -702,6 +706,7 @@ def register_cli(subparsers) -> None:
                    "law's schedule at this frame rate to the tuned YAML (the rest kept)")
     p.add_argument("--robust-eT-lo", type=float, default=0.1, help="robust schedule: lowest e T")
     p.add_argument("--robust-eT-top", type=float, default=0.87, help="robust schedule: highest e T")
+    p.add_argument("--robust-order", type=int, default=3, help="robust law: order n of N and of D/(1 - lam)")
     p.add_argument("--robust-rows", type=int, default=10, help="robust schedule: designs on the e grid (continuation "
                    "steps; more rows, smaller steps)")
     p.set_defaults(func=run)
