@@ -187,6 +187,11 @@ def test_a_lower_order_row_padded_with_zeros_is_the_same_controller():
         assert ua == pytest.approx(ub, rel=1e-12, abs=1e-18)
         a.applied(ua)
         b.applied(ub)
+    # and the committed schedule runs from its order-3 rows (padded) into its order-5 rows
+    law = RobustLaw(_rows())
+    for e in (44.0, 47.0, 48.5, 50.0):
+        law.applied(law.command(1e-7, e, 0.0))
+    assert len(law.y) == len(law.s) == 6
 
 
 @pytest.mark.slow

@@ -99,7 +99,7 @@ def controller_polynomials(p) -> tuple[np.ndarray, np.ndarray]:
     p = np.asarray(p, float)
     n = (len(p) - 1) // 2
     N = p[:n + 1]
-    D = npoly.polymul([1.0, -1.0], np.concatenate([[1.0], p[n + 1:]]))
+    D = np.convolve([1.0, -1.0], np.concatenate([[1.0], p[n + 1:]]))     # untrimmed: len n + 2 at every e
     return N, D
 
 
