@@ -2,7 +2,8 @@
 
 Usage (repository root): python scenarios/results/envelope/s10d_half_plot.py OUT.png LABEL=RUN_DIR ...
 (RUN_DIR a run of one_run.py; runs whose label starts with "15" go in the 15 fps panel).
-The summary's position_error_rms_um is the RMS of this trace from capture (hold) to done.
+The RMS in the legend is over the recorded samples from HOLD to DONE (the summary's
+position_error_rms_um, the device's own measure, differs by a few per cent).
 """
 import sys
 
