@@ -47,14 +47,14 @@ radius, so the search first finds a robustly stable one), multi-start (the start
 continuation in e T: each e starts from the
 design at the previous e, from a low-e PI start.  Why not CasADi/IPOPT: the constraint is
 a spectral radius of polynomials of degree ~9 (non-smooth where roots coalesce, which is
-where the minimax optimum sits); derivative-free search over 7 coefficients at ~1 ms per
+where the minimax optimum sits); derivative-free search over 2 n + 1 (7 at order 3) coefficients at ~1 ms per
 evaluation is cheap and does not need smooth constraints.  The search is local: the result
 is an upper bound on this order's least noise gain.
 
 Anti-windup (the command limit): the law is run as a recursion on the histories of the
 measured y and of the APPLIED (clipped) s,
 
-    s_k = -sum_{i=0..nb} c_i y_{k-i} - sum_{i=1..na+1} d_i s^sat_{k-i},
+    s_k = -sum_{i=0..n} c_i y_{k-i} - sum_{i=1..n+1} d_i s^sat_{k-i},
 
 (d_i the coefficients of D).  Unsaturated it is the linear controller; saturated, its
 output is a fixed linear combination of the last few measured positions and applied
