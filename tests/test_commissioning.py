@@ -26,8 +26,8 @@ def _on_dac_grid(v: float) -> float:
     return -10.0 + round((v + 10.0) / LSB) * LSB
 
 
-def _x_s_under_command_steps(ts, cl, cr, q_main: str, p_start, parameters=None):
-    """(t, x_s) of the running device without its controller (mean-flow pumps, the valves
+def _x_s_under_command_steps(ts, cl, cr, q_main: str, p_start, parameters=None, gaps=False):
+    """(t, x_s[, mean gap]) of the running device without its controller (mean-flow pumps, the valves
     started in balance at the first commands with chamber pressures ``p_start``), the valve
     commands stepped to cl[i] / cr[i] at ts[i] and the last held HOLD_TIME."""
     profile = lambda c: [{"t": f"{t!r} s", "v": f"{v!r} V"} for t, v in zip(ts, c)]
@@ -48,13 +48,14 @@ def _x_s_under_command_steps(ts, cl, cr, q_main: str, p_start, parameters=None):
                 "src_left": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cl)}},
                 "src_right": {"type": "components.signals:VoltageProfile", "parameters": {"profile": profile(cr)}}},
             "connections": [["src_left.command", "valve_left.command"], ["src_right.command", "valve_right.command"]],
-            "outputs": ["chip.x_stagnation"]}
+            "outputs": ["chip.x_stagnation", "valve_left.gap", "valve_right.gap"]}
     if parameters:
         scen["parameters"] = parameters
     raw = resolve_scenario(scen, STIFF)
     out = run_scenario(ScenarioSpec.model_validate(raw), raw, None, progress=False, plots=False)
     assert out.complete, out.error
-    return out.arrays["time"], out.arrays["chip.x_stagnation"]
+    a = out.arrays
+    return (a["time"], a["chip.x_stagnation"]) + ((0.5 * (a["valve_left.gap"] + a["valve_right.gap"]),) if gaps else ())
 
 
 def _running_model_gain(width: str, bias: float, q_main: str, p_chamber=(0.0, 0.0)) -> float:
@@ -147,3 +148,41 @@ def test_a_device_is_commissioned_once_for_many_cells_and_again_when_it_changes(
     _, c = read_scenario(HOLD, ["components.valve_right.parameters.resistance_factor=0"])
     assert len(calls) == 2
     assert c["derived"]["commissioning"]["bias_command"] != a["derived"]["commissioning"]["bias_command"]
+
+
+@pytest.mark.slow
+def test_the_gain_follows_the_gap_the_running_model_has_early_in_a_fast_climb():
+    """Issue 16, session 10: commissioned as the 1000 fps envelope is (first level 4.19 uL/min),
+    0.8-1.3 s after the flow stepped to 10.3 uL/min (386 1/s) the running model's gaps are near
+    the first level's, not where a row's 5 s hold puts them.  G there, the real part of
+    x_s / delta at 10 Hz (a +-delta/2 square wave, five cycles, lock-in with the gaps' drift
+    detrended; the commissioned G's definition), matches the schedule at the running model's
+    mean gap, G_row (h / h_row)^n, within 3 %; the row's own G (no gap) is > 10 % off."""
+    from components.control.design_plant import gain_schedule
+    levels = '[{"q": "4.19 uL/min", "hold": "0.4 s"}, {"q": "10.309 uL/min", "hold": "5 s"}]'
+    _, raw = read_scenario(HOLD, STIFF + [f"components.controller.parameters.levels={levels}",
+                                          "parameters.junction_distance=1.5 mm"])
+    ctrl = si_parameters(raw, "controller")[1]
+    c = raw["derived"]["commissioning"]
+    q_hi, t0, f, cycles = 10.309e-9 / 60, 0.8, 10.0, 5
+    bias = ctrl["bias_command"]
+    signs = [0] + [(-1) ** k for k in range(2 * cycles)] + [0]
+    ts = [0.0] + [t0 + k / (2 * f) for k in range(2 * cycles + 1)]
+    cl = [_on_dac_grid(bias + s * DELTA / 2) for s in signs]
+    cr = [_on_dac_grid(bias - s * DELTA / 2) for s in signs]
+    t, xs, gap = _x_s_under_command_steps(ts, cl, cr, f"{q_hi!r} m^3/s",
+                                          (float(c["p_chamber_left"]), float(c["p_chamber_right"])), gaps=True)
+    w = (t >= t0) & (t < ts[-1])
+    tw = t[w]
+    delta = np.array([cl[k] - cr[k] for k in np.searchsorted(ts, tw, side="right") - 1])
+    x = xs[w] - np.polyval(np.polyfit(tw, xs[w], 1), tw)
+    ph = np.exp(-2j * np.pi * f * tw)
+    g_run = float(((x * ph).sum() / ((delta - delta.mean()) * ph).sum()).real)
+    h_run = float(gap[w].mean())
+    rows = ctrl["plant_gain_schedule"]
+    G = gain_schedule(rows, ctrl["plant_gain"])
+    e_hi = float(np.interp(q_hi, [r["q_main"] for r in rows], [r["strain_rate"] for r in rows]))
+    h_row = float(np.interp(q_hi, [r["q_main"] for r in rows], [r["gap"] for r in rows]))
+    assert abs(h_run / h_row - 1) > 0.1
+    assert G(e_hi, h_run) == pytest.approx(g_run, rel=0.03)
+    assert abs(G(e_hi) / g_run - 1) > 0.10

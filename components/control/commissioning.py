@@ -48,6 +48,14 @@ valves, with their parameters as resolved):
   the running device 5 s after the flow stepped from the first level to 1.19 uL/min (the
   valves started in the first level's balance): within 0.5 %, 1.6 / 2.5 % at 2.5 / 8 s; the
   static balance is 11 % off (tests/test_commissioning.py).
+* G against the gap: a row also states its gap h_row and n = d ln G / d ln h there (the secant
+  to 0.85 h_row, at the row's flow), so a controller that tracks the gaps (the valve-chip e
+  model, components.control.strain_rate_estimate) uses G(e, h) = G_row (h / h_row)^n
+  (:func:`components.control.design_plant.gain_schedule`).  On a short climb the gaps are not
+  where the 5 s hold puts them: the 1000 fps envelope run at 386 1/s holds its test level at
+  29.7 um against the row's 37.5 um, where G is 0.83 x the row's (n ~ 1: G ~ h), which took
+  the 0.7 gain case below the LQG's lower gain margin (0.61 at 325 1/s, a 28 Hz mode;
+  scenarios/results/envelope.md, session 10).
 * Valve lag (``tau_valve: auto``): the first-order lag with the plant's phase at 300 Hz,
   tau = tan(phase lag) / omega (0.11 ms for the sized coil: the valve's two-way corner).
 
@@ -75,6 +83,7 @@ from cosim.units import UnitError, parse_quantity
 AUTO = "auto"
 DELTA_STEP = 1e-3      # V, half-width of the central difference
 RELAX_TIME = 5.0       # s, the gaps' drift from the first level's balance in a schedule row
+GAP_SECANT = 0.85      # a row's G(gap) exponent: the secant from its hold gap to this fraction of it
 
 
 VALVE_START = ("initial_command", "initial_p_gauge")   # a valve's 'auto' start: bias and its chamber pressure
@@ -239,8 +248,11 @@ def loop_plant(raw: dict, ctrl: dict, bias: float, n: int = 8, f_gain: float = 1
         gap = linearise(chip, valve, q_main=float(q), bias=bias).gap_after(g_first, RELAX_TIME)
         P = linearise(chip, valve, q_main=float(q), bias=bias, held_gap=gap)
         h_gain, h_lag = P.frequency_response([f_gain, f_lag], per_command=True)[:, 0]
+        h_low = linearise(chip, valve, q_main=float(q), bias=bias, held_gap=GAP_SECANT * gap).frequency_response(
+            [f_gain], per_command=True)[0, 0]
         rows.append({"q_main": float(f"{q:.6g}"), "strain_rate": round(float(P.operating["strain_rate"]), 5),
-                     "plant_gain": float(f"{h_gain.real:.6g}")})
+                     "plant_gain": float(f"{h_gain.real:.6g}"), "gap": float(f"{gap:.6g}"),
+                     "gap_exponent": round(math.log(h_gain.real / h_low.real) / -math.log(GAP_SECANT), 4)})
         if tau is None:
             lag = abs(math.atan2(h_lag.imag, h_lag.real) - math.atan2(h_gain.imag, h_gain.real))
             lag = min(lag, 2 * math.pi - lag)

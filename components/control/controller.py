@@ -60,7 +60,10 @@ Plant gain against e: with ``plant_gain_schedule`` (commissioned from the two-wa
 the laws' normalisation and equilibrium -b/G, the LQG design) takes G at the e the laws
 use, log-log interpolated (:func:`components.control.design_plant.gain_schedule`): on the
 two-way valve G ~ e^-0.8, so the true G is 0.57x the first level's at 1 uL/min (outside
-the robust design's 0.7 margin) and ~3x at the 15 fps capture flow.
+the robust design's 0.7 margin) and ~3x at the 15 fps capture flow.  With the valve-chip e
+model and rows that carry their gap, G also follows the model valves' gap h, G ~ h^n (n ~ 1),
+on a log grid of ``GAP_QUANTUM`` (a short climb runs at gaps well below a hold's: 0.83 x G at
+1000 fps, 386 1/s).
 
 Capture at low e: with ``capture_eT`` > 0 the flow during fill, inject, capture and the
 first hold is the one the model gives e T = capture_eT (at most the first level's), so the
@@ -92,6 +95,8 @@ from components.control.supervisor import Phase, Supervisor, SupervisorConfig, p
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
 from components.control.robust_law import N_DEN, N_NUM, RobustLaw
 from components.control.tuning import schedule_interpolator
+
+GAP_QUANTUM = 0.01          # log step of the gap G follows (G ~ h: 0.5 % of G at most)
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
 # G = 20 um/V, tau_valve 2 ms, tau_hydraulic 5 ms, robust over plant gain x0.75..x1.33).
@@ -237,6 +242,7 @@ class TrackerController(DiscreteComponent):
         if p.strain_rate_source not in ("input", "model"):
             raise ParameterError("strain_rate_source", p.strain_rate_source, "must be input or model")
         self.e_model = None
+        self._gap = None            # the model valves' gap G follows (quantised), None: the rows' own
         if p.strain_rate_source == "model" or p.capture_eT > 0.0:
             if not isinstance(p.flow_model, dict) or not p.flow_model:
                 raise ParameterError("flow_model", p.flow_model, "the chip parameters are needed for the e model")
@@ -247,7 +253,7 @@ class TrackerController(DiscreteComponent):
             raise ParameterError("plant_gain", 0.0, "must be nonzero (its sign is the valve's)")
         try:
             scheduled = gain_schedule(p.plant_gain_schedule, p.plant_gain)
-            self._gain = functools.lru_cache(maxsize=16)(lambda e: p.model_gain_factor * scheduled(e))
+            self._gain_at = functools.lru_cache(maxsize=64)(lambda e, gap: p.model_gain_factor * scheduled(e, gap))
         except ValueError as exc:
             raise ParameterError("plant_gain_schedule", p.plant_gain_schedule, str(exc)) from None
         if p.command_min >= p.command_max or not (p.command_min <= p.bias_command <= p.command_max):
@@ -307,6 +313,23 @@ class TrackerController(DiscreteComponent):
         for key in ("lqr_x_ref", "lqr_u_ref"):
             if key in ctrl:
                 setattr(self.p, key, float(ctrl[key]))
+
+    # ---- the plant gain ----------------------------------------------------------
+    def _gain(self, e):
+        return self._gain_at(e, self._gap)
+
+    def _follow_gap(self):
+        """G follows the e model's valve gap (design_plant.gain_schedule), on a log grid of
+        ``GAP_QUANTUM``; a new grid value drops the models and gains built with the old G."""
+        h = getattr(self.e_model, "gap", None)
+        if h is None or not h > 0.0:
+            return
+        hq = math.exp(GAP_QUANTUM * round(math.log(h) / GAP_QUANTUM))
+        if hq != self._gap:
+            self._gap = hq
+            self._lqg_cache.clear()
+            self._lqr_cache.clear()
+            self.tracker._models.clear()
 
     # ---- the tracker's x-axis model ----------------------------------------------
     def _scheduled(self, e):
@@ -461,6 +484,7 @@ class TrackerController(DiscreteComponent):
                 found = 0.0
         if p.strain_rate_source == "model":
             e_in = self.e_model.advance(t_k)
+            self._follow_gap()
         e = max(e_in, p.strain_rate_min)
         self.e_used = e_in
         tr = self.tracker

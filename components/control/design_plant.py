@@ -122,19 +122,35 @@ class PlantDesign:
 
 
 def gain_schedule(rows, plant_gain: float):
-    """e -> G: ``rows`` [{strain_rate, plant_gain}] interpolated linearly in (log e, log |G|),
-    clamped at the ends (the two-way plant's G ~ e^-0.8: a power law is what it follows);
-    no rows: the constant ``plant_gain``."""
+    """(e, gap=None) -> G: ``rows`` [{strain_rate, plant_gain[, gap, gap_exponent]}] interpolated
+    linearly in (log e, log |G|), clamped at the ends (the two-way plant's G ~ e^-0.8: a power law
+    is what it follows); no rows: the constant ``plant_gain``.
+
+    G also follows the valves' gap h (the outlet resistances ~ 1/h^3 set how much a command
+    moves the split): rows with ``gap`` (the gap the row's G was linearised at) and
+    ``gap_exponent`` n = d ln G / d ln h there give G(e, h) = G_row(e) (h / h_row(e))^n, with
+    h_row and n interpolated in log e like G.  ``gap`` None (or rows without one): G_row(e).
+    """
     if not rows:
-        return lambda e: plant_gain
+        return lambda e, gap=None: plant_gain
     try:
-        pts = sorted((float(r["strain_rate"]), float(r["plant_gain"])) for r in rows)
-    except (TypeError, KeyError, ValueError) as exc:
+        pts = sorted((float(r["strain_rate"]), float(r["plant_gain"]), float(r.get("gap", 0.0)),
+                      float(r.get("gap_exponent", 0.0))) for r in rows)
+    except (TypeError, KeyError, ValueError, AttributeError) as exc:
         raise ValueError(f"needs [{{strain_rate, plant_gain}}]: {exc}") from None
-    if any(e <= 0.0 or g * plant_gain <= 0.0 for e, g in pts):
+    if any(e <= 0.0 or g * plant_gain <= 0.0 for e, g, _, _ in pts):
         raise ValueError("strain rates > 0 and gains of plant_gain's sign")
-    le, lg = np.log([e for e, _ in pts]), np.log([abs(g) for _, g in pts])
-    return lambda e: math.copysign(math.exp(float(np.interp(math.log(max(e, 1e-9)), le, lg))), plant_gain)
+    with_gap = all(h > 0.0 for _, _, h, _ in pts)
+    le, lg = np.log([p[0] for p in pts]), np.log([abs(p[1]) for p in pts])
+    lh, n = (np.log([p[2] for p in pts]), np.array([p[3] for p in pts])) if with_gap else (None, None)
+
+    def gain(e, gap=None):
+        x = math.log(max(e, 1e-9))
+        log_g = float(np.interp(x, le, lg))
+        if gap is not None and with_gap and gap > 0.0:
+            log_g += float(np.interp(x, le, n)) * (math.log(gap) - float(np.interp(x, le, lh)))
+        return math.copysign(math.exp(log_g), plant_gain)
+    return gain
 
 
 # ---------------------------------------------------------------------------------------

@@ -218,6 +218,14 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
             self._steps[dt] = (E[:n, :n], E[:n, n:] @ self._Bq, E[:n, n:])
         return self._steps[dt]
 
+    @property
+    def gap(self) -> float:
+        """The model valves' mean gap now [m] (``start_gap`` before the first step): the plant
+        gain follows it (components.control.design_plant.gain_schedule)."""
+        if self._X is None:
+            return self.start_gap
+        return float(np.mean(self.asm.chip_inputs(self.asm.unpack(self._X)[1])[2:4]))
+
     def advance(self, t: float) -> float:
         """Integrate the model to ``t`` under the flows commanded since the last call."""
         from components.valve.plant_response import operating_point
