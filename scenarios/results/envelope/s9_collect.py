@@ -54,6 +54,7 @@ def round_file(runs, law, out, half_e=None):
                 for p in pts], "half", half)
 
 
-round_file(read("s9e_500fps_runs.jsonl"), "lqg", "s9e_500fps_runs.json", half_e=94.5)
-round_file(read("s9_lead_15fps_seed5_runs.jsonl"), "robust", "s9_lead_15fps_seed5.json")
-round_file(read("s9_lead_60fps_seed5_runs.jsonl"), "robust", "s9_lead_60fps_seed5.json")
+if __name__ == "__main__":
+    round_file(read("s9e_500fps_runs.jsonl"), "lqg", "s9e_500fps_runs.json", half_e=94.5)
+    round_file(read("s9_lead_15fps_seed5_runs.jsonl"), "robust", "s9_lead_15fps_seed5.json")
+    round_file(read("s9_lead_60fps_seed5_runs.jsonl"), "robust", "s9_lead_60fps_seed5.json")
