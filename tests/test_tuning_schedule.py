@@ -79,3 +79,16 @@ def test_the_committed_schedule_is_stable_for_every_gain_factor_between_its_rows
             d = DESIGN.with_(strain_rate=e, plant_gain=g(e))
             worst = max(interpolated_radius(d, rows, f) for f in tun["gain_factors"])
             assert worst < 1.0, f"e = {e:.2f} 1/s: worst radius {worst:.4f}"
+
+
+def test_the_lqg_tuner_keeps_the_robust_laws_keys_of_the_tuned_file(tmp_path):
+    from components.control.tuning import _keep_robust_keys
+
+    out = tmp_path / "tuned.yaml"
+    robust = {"robust_schedules": {"60": [{"strain_rate": 30.0}]}, "robust_above": {"60": 30.0}}
+    out.write_text(yaml.safe_dump({"controller": dict(lqg_schedule=[1], **robust),
+                                   "limits": {"lqg_max_strain_rate": 1.0, "robust_max_strain_rate": {"60": 50.7}}}))
+    new = {"controller": {"lqg_schedule": [2]}, "limits": {"lqg_max_strain_rate": 2.0}}
+    _keep_robust_keys(out, new)
+    assert new["controller"] == dict(lqg_schedule=[2], **robust)
+    assert new["limits"] == {"lqg_max_strain_rate": 2.0, "robust_max_strain_rate": {"60": 50.7}}

@@ -688,9 +688,25 @@ def run(args) -> int:
         limits=dict(pid_max_strain_rate=round(res["pid_max_strain_rate"], 3),
                     lqg_max_strain_rate=round(res["lqg_max_strain_rate"], 3),
                     lqr_max_strain_rate=round(res["lqr_max_strain_rate"], 3), vs_frame_rate=limits))
+    _keep_robust_keys(out, doc)
     out.write_text(yaml.safe_dump(doc, sort_keys=False))
     print(f"  wrote {out}")
     return 0
+
+
+def _keep_robust_keys(out: Path, doc: dict) -> None:
+    """Carry the robust law's keys of an existing tuned file into the LQG tuner's new one.
+
+    ``--law robust`` owns ``controller.robust_schedules``, ``controller.robust_above`` (the
+    scheduled law's switch) and ``limits.robust_max_strain_rate``; the LQG tuning rewrites the
+    rest of the file and must not drop them."""
+    if not out.is_file():
+        return
+    old = yaml.safe_load(out.read_text()) or {}
+    for section, keys in (("controller", ("robust_schedules", "robust_above")), ("limits", ("robust_max_strain_rate",))):
+        for key in keys:
+            if key in (old.get(section) or {}):
+                doc[section][key] = old[section][key]
 
 
 def register_cli(subparsers) -> None:
