@@ -346,7 +346,7 @@ class TrackerController(DiscreteComponent):
             self._gap = hq
             self._lqg_cache.clear()
             self._lqr_cache.clear()
-            self.tracker._models.clear()
+            self.tracker.forget_models()
 
     # ---- the tracker's x-axis model ----------------------------------------------
     def _scheduled(self, e):

@@ -536,6 +536,10 @@ class SaddleTracker:
         """e on the models' grid (e <= 0 is kept as it is)."""
         return math.exp(self.E_QUANTUM * round(math.log(e) / self.E_QUANTUM)) if e > 0.0 else e
 
+    def forget_models(self) -> None:
+        """Drop the cached axis models (their x model was built with a plant gain that changed)."""
+        self._models.clear()
+
     def _models_at(self, e: float) -> tuple[DiscreteModel, DiscreteModel]:
         """The (x, y) axis models at the grid point of e, built on the first visit."""
         e_q = self.quantised(e)
