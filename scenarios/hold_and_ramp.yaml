@@ -11,7 +11,8 @@ description: >
   chip and valve models (components.control.commissioning).  Control (issue 16): the LQG law
   with the state predictor (scenarios/tuned/hold_and_ramp.yaml: weights and filter noise
   robust to true/model G 0.7-1.3), the strain rate estimated from the commanded flows through
-  the chip and valve model (never read from the chip), capture at e T = 0.3, then constant-level holds
+  the chip and valve model (never read from the chip), G taken at that model's valve gap,
+  capture at e T = 0.3, then constant-level holds
   up to the 60 fps envelope: 35.0 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's
   (`cosim envelope`, scenarios/results/envelope.md; 36.8 1/s lost in the 0.7 case); the top
   level is 0.934 uL/min, 35.0 1/s by the model.
