@@ -58,7 +58,8 @@ class ContinuousBlock:
         self.loads = 0          # counts ``load``: what is computed from the loaded block is valid for one count
         self.compiled = None
         n_z = [len(c.event_indicators(c.t, c.x, c.u)) for c in self.comps]
-        self.has_indicators = sum(n_z) > 0
+        self.n_indicators = sum(n_z)
+        self.has_indicators = self.n_indicators > 0
         self._z_slices = [slice(a, b) for a, b in zip(np.cumsum([0] + n_z[:-1]), np.cumsum(n_z))]
         self._with_indicators = [k for k, n in enumerate(n_z) if n]
         inside_fed = {(k, i) for k, links in enumerate(self._links) for i, src, o, f in links if id(src) in self._ids}

@@ -284,7 +284,7 @@ class HybridMaster(Master):
             c = self.block.compiled
             self._solver = self._rodas = CompiledRodas(self._kernel, self.block.rhs, t, X, t_bound, c._p,
                                                        counter=self.block, rtol=rtol, atol=atol,
-                                                       nz=len(self.block.indicators(t, X)), **opts,
+                                                       nz=self.block.n_indicators, **opts,
                                                        indicators=None if c.loop_in_c else self.block.indicators)
         elif self.solver_class is Rodas:   # a Rosenbrock step needs the Jacobian at its own start
             ft = self.block.compiled.time_derivative if self.compiled else None
