@@ -61,9 +61,11 @@ The same phases as an ODE in the state X = (x, y, z) with the phase a discrete s
 (``discrete_state``: phase, time of flight, resting on a wall), the right-hand sides above
 (arm: dy/dt = -V g(y/W) with the FEM profile g as the same PCHIP; saddle: dx/dt = k e (x - xs),
 dy/dt = -k e (y - ys), k = e(z)/e(0); outlet: dx/dt = +-V g(|x|/W); dz/dt = -v_s off the
-walls) and the phase changes as state events (``event_indicators``): y down to the hand-over
-point (the same search, on the current inputs), y through ``arrival_distance`` (the time of
-flight), |x - xs| up to W, |x| up to ``outlet_length``, z onto a wall.  The release is an
+walls) and the phase changes as state events (``casadi_indicators``, compiled into the hybrid
+master's C step loop; ``event_indicators`` evaluates the same expression): y down to the hand-over
+point (the search's linear interpolant at the cell's own position, on the current inputs: the
+same zero, ``_sx_handover``), y through ``arrival_distance`` (the time of flight), |x - xs| up to
+W, |x| up to ``outlet_length``, z onto the wall it settles towards.  The release is an
 input event (``time_event`` at the instant the ``release`` input rises through 0.5).  One
 CasADi expression gives ``derivatives``, ``outputs`` and ``casadi_form``, so the hybrid master
 co-integrates the cell's path with the chip by its error-controlled solver instead of feeding
@@ -117,7 +119,7 @@ class CellTransport(ContinuousComponent):
     """Centroid of one cell from the T-junction through the cross slot (module docstring)."""
 
     states = ("x", "y", "z")
-    not_state = ("_form",)
+    not_state = ("_form", "_indicators")
 
     variables = (
         parameter("width", "m", 500e-6, "cross-slot arm width W (4.2)", min=1e-9, max=5e-3),
@@ -196,7 +198,7 @@ class CellTransport(ContinuousComponent):
         self._ymax = Y
         self.reset_cell()
         self._release_prev = 0.0
-        self._form = None
+        self._form = self._indicators = None
 
     def g(self, y):
         """Centreline profile at distance y (m) from the centre, 1 in the developed arm."""
@@ -434,38 +436,52 @@ class CellTransport(ContinuousComponent):
         return np.array([float(self.phase), self.tof if math.isfinite(self.tof) else -1.0,
                          1.0 if self.resting else 0.0])
 
+    # CasADi pieces shared by ``casadi_form`` and ``casadi_indicators``
+    def _sx_g(self, r):
+        """``g``: the PCHIP's cubic on each interval of |r| / W, 1 beyond the table."""
+        import casadi as ca
+        if self._g is None:
+            return 1.0
+        s_w = ca.fabs(r) / self.W
+        knots, c = self._g.x, [ca.DM(row) for row in self._g.c]
+        lo, hi = ca.DM(knots[:-1]), ca.DM(knots[1:])
+        ds = s_w - lo
+        poly = ((c[0] * ds + c[1]) * ds + c[2]) * ds + c[3]
+        inside = (s_w >= lo) * ca.vertcat(s_w < hi[:-1], s_w <= hi[-1])
+        return ca.sum1(inside * poly) + 1.0 - ca.sum1(inside)
+
+    def _sx_arm_speed(self, q, lateral, depth):
+        """``arm_speed``: U f(x, z) with the centre kept a cell radius from the walls."""
+        import casadi as ca
+        W, H, a = float(self.W), float(self.H), float(self.p.cell_radius)
+        lat = ca.fmin(ca.fmax(lateral, -0.5 * W + a), 0.5 * W - a)
+        zz = ca.fmin(ca.fmax(depth, -0.5 * H + a), 0.5 * H - a)
+        return q / (W * H) * duct_ratio_sx(lat, zz, W, H, 60)
+
+    def _sx_strain_factor(self, pz):
+        """``strain_factor``: e(z)/e(0), linear in |z| / H on the 3D table (clamped at its end)."""
+        import casadi as ca
+        if self._ez is None:
+            return 1.0
+        zt, et = self._ez
+        if len(zt) == 1:
+            return float(et[0])
+        return ca.pw_lin(ca.fmin(ca.fabs(pz) / self.H, float(zt[-1])), ca.DM(zt), ca.DM(et))
+
+    def _symbols(self):
+        import casadi as ca
+        return ca.SX.sym("t"), ca.SX.sym("x", 3), ca.SX.sym("u", 5), ca.SX.sym("d", 3)
+
     def casadi_form(self):
         """f(t, x, u, d) -> (dx/dt, y) as CasADi SX, d = ``discrete_state()``."""
         import casadi as ca
-        t, X, u, d = ca.SX.sym("t"), ca.SX.sym("x", 3), ca.SX.sym("u", 5), ca.SX.sym("d", 3)
+        t, X, u, d = self._symbols()
         px, py, pz = X[0], X[1], X[2]
         e, xs, ys, q = u[0], u[1], u[2], u[3]
         phase, tof, resting = d[0], d[1], d[2]
-        W, H, a = float(self.W), float(self.H), float(self.p.cell_radius)
-
-        def g(r):
-            if self._g is None:
-                return 1.0
-            s_w = ca.fabs(r) / W        # the PCHIP's cubic on each interval, 1 beyond the table
-            knots, c = self._g.x, [ca.DM(row) for row in self._g.c]
-            lo, hi = ca.DM(knots[:-1]), ca.DM(knots[1:])
-            ds = s_w - lo
-            poly = ((c[0] * ds + c[1]) * ds + c[2]) * ds + c[3]
-            inside = (s_w >= lo) * ca.vertcat(s_w < hi[:-1], s_w <= hi[-1])
-            return ca.sum1(inside * poly) + 1.0 - ca.sum1(inside)
-
-        def arm_speed(lateral, depth):
-            lat = ca.fmin(ca.fmax(lateral, -0.5 * W + a), 0.5 * W - a)
-            zz = ca.fmin(ca.fmax(depth, -0.5 * H + a), 0.5 * H - a)
-            return q / (W * H) * duct_ratio_sx(lat, zz, W, H, 60)
-
-        if self._ez is None:
-            k = 1.0
-        else:
-            zt, et = self._ez
-            k = ca.pw_lin(ca.fmin(ca.fabs(pz) / H, float(zt[-1])), ca.DM(zt), ca.DM(et)) if len(zt) > 1 else float(et[0])
-        v_arm = arm_speed(px, pz) * g(py)
-        v_out = arm_speed(py, pz) * g(px) * ca.sign(px)
+        k = self._sx_strain_factor(pz)
+        v_arm = self._sx_arm_speed(q, px, pz) * self._sx_g(py)
+        v_out = self._sx_arm_speed(q, py, pz) * self._sx_g(px) * ca.sign(px)
         is_ = lambda ph: phase == ph  # noqa: E731
         moving = ca.logic_or(ca.logic_or(is_(TRANSIT), is_(SADDLE)), is_(OUTLET))
         dx = ca.if_else(is_(SADDLE), k * e * (px - xs), ca.if_else(is_(OUTLET), v_out, 0.0))
@@ -476,6 +492,61 @@ class CellTransport(ContinuousComponent):
         y = ca.vertcat(px, py, pz, vx, vy, phase, ca.if_else(is_(SADDLE), 1.0, 0.0), tof)
         return ca.Function(f"{self.name}_equations", [t, X, u, d], [ca.vertcat(dx, dy, dz), y],
                            ["t", "x", "u", "d"], ["dx", "y"])
+
+    def _sx_handover(self, px, py, pz, e, ys, q):
+        """The hand-over indicator (m): zero where the cell, moving down the arm, reaches the switch
+        point of ``_switch_point`` (or the tau table's end 0.2 W), positive before.
+
+        ``_switch_point`` is the largest zero y_sw in [ys + W/4, ys + 2 W] of the linear interpolant
+        c_h of c(y) = V g(y) - e k (y - ys) on the nodes ys + (1/4 + j/100) W, j = 0 .. 175 (a
+        node with c >= 0 at 2 W: y_sw = ys + 2 W; no node with c >= 0, or V, e <= 0: ys + W/4).
+        Above y_sw c_h < 0, so on the way down py - y_sw and -c_h(py) / (e k) have the same sign
+        until the first zero, which is the same point: the search over 176 nodes becomes c_h at the
+        cell's own position, the two nodes around it found by ``floor``,
+
+            z = min(S, py - 0.2 W),  S = r - V c_g(py) / (e k) for W/4 <= r = py - ys <= 2 W,
+                                      S = r - 2 W above, r - W/4 below (and where V, e k <= 0),
+
+        c_g the nodes' linear interpolant of g.  It differs from py - y_sw only after a zero, or
+        where a new interval c_h >= 0 appears above a cell already below it (the grid search then
+        jumps to hand over at once, with a jump in velocity; this one hands over where the speeds
+        meet or at W/4)."""
+        import casadi as ca
+        W = float(self.W)
+        nodes = np.linspace(0.25, 2.0, 176)
+        dn = float(nodes[1] - nodes[0])
+        V = self._sx_arm_speed(q, px, pz)
+        ek = e * self._sx_strain_factor(pz)
+        r = py - ys
+        j = ca.fmin(ca.fmax(ca.floor((r / W - 0.25) / dn), 0.0), 174.0)
+        n0 = ys + (0.25 + j * dn) * W
+        n1 = ys + (0.25 + (j + 1.0) * dn) * W
+        g0 = self._sx_g(n0)
+        g_lin = g0 + (self._sx_g(n1) - g0) * (py - n0) / (n1 - n0)
+        valid = ca.logic_and(V > 0, ek > 0)
+        window = r - V * g_lin / ca.if_else(valid, ek, 1.0)
+        S = ca.if_else(ca.logic_not(valid), r - 0.25 * W,
+                       ca.if_else(r > 2.0 * W, r - 2.0 * W, ca.if_else(r < 0.25 * W, r - 0.25 * W, window)))
+        return ca.fmin(S, py - float(self._grid[0]))
+
+    def casadi_indicators(self):
+        """z(t, x, u, d): (hand-over, arrival, saddle exit, outlet end, wall); a phase change at a
+        zero, 1 where an indicator is off (``_sx_handover`` for the first)."""
+        import casadi as ca
+        t, X, u, d = self._symbols()
+        px, py, pz = X[0], X[1], X[2]
+        e, xs, ys, q = u[0], u[1], u[2], u[3]
+        phase, tof, resting = d[0], d[1], d[2]
+        is_ = lambda ph: phase == ph  # noqa: E731
+        moving = ca.logic_or(ca.logic_or(is_(TRANSIT), is_(SADDLE)), is_(OUTLET))
+        z0 = ca.if_else(is_(TRANSIT), self._sx_handover(px, py, pz, e, ys, q), 1.0)
+        z1 = ca.if_else(ca.logic_and(ca.logic_or(is_(TRANSIT), is_(SADDLE)), tof < 0), py - self.y_arrive, 1.0)
+        z2 = ca.if_else(is_(SADDLE), self.W - ca.fabs(px - xs), 1.0)
+        z3 = ca.if_else(is_(OUTLET), self.p.outlet_length - ca.fabs(px), 1.0)
+        # the wall the cell settles towards: z = -zlim (v_s > 0) or +zlim (v_s < 0)
+        z4 = ca.if_else(ca.logic_and(moving, resting == 0), self._zlim() + math.copysign(1.0, self.v_settle) * pz,
+                        1.0) if self.v_settle else 1.0
+        return ca.Function(f"{self.name}_indicators", [t, X, u, d], [ca.vertcat(z0, z1, z2, z3, z4)])
 
     def _numeric_form(self):
         if self._form is None:
@@ -489,23 +560,10 @@ class CellTransport(ContinuousComponent):
         return np.asarray(self._numeric_form()(t, x, u, self.discrete_state())[1], float).ravel()
 
     def event_indicators(self, t, x, u):
-        """(hand-over, arrival, saddle exit, outlet end, wall): a phase change at a zero; 1 = off."""
-        px, py, pz = x
-        e, xs, ys, q, _ = u
-        z = np.ones(5)
-        if self.phase == TRANSIT:   # the hand-over point lies below ys + 2 W: searched only near it
-            far = py - (ys + 2.0 * self.W)
-            z[0] = far if far > 0.1 * self.W else py - max(
-                self._switch_point(self.arm_speed(q, px, pz), e * self.strain_factor(pz), ys), float(self._grid[0]))
-        if self.phase in (TRANSIT, SADDLE) and math.isnan(self.tof):
-            z[1] = py - self.y_arrive
-        if self.phase == SADDLE:
-            z[2] = self.W - abs(px - xs)
-        if self.phase == OUTLET:
-            z[3] = self.p.outlet_length - abs(px)
-        if self.phase in (TRANSIT, SADDLE, OUTLET) and self.v_settle and not self.resting:
-            z[4] = self._zlim() + math.copysign(pz, self.v_settle)
-        return z
+        """``casadi_indicators`` evaluated: (hand-over, arrival, saddle exit, outlet end, wall)."""
+        if self._indicators is None:
+            self._indicators = self.casadi_indicators()
+        return np.asarray(self._indicators(t, x, u, self.discrete_state()), float).ravel()
 
     def state_event(self, t, x, u, which):
         x = np.array(x, float)

@@ -160,11 +160,13 @@ class ContinuousBlock:
                          for k, i, src, o, f in self._outside_links], float)
 
     def indicators(self, t: float, X: np.ndarray) -> np.ndarray:
-        """The state-event indicators at (t, X).  Compiled: from the block's inputs at (t, X)
-        for the components that have indicators, without loading the block (one per solver
-        step and per root-finding iteration)."""
+        """The state-event indicators at (t, X), without loading the block (one per solver step
+        and per root-finding iteration): the compiled Z when every component gives them in
+        CasADi, else the components' own from the compiled block's inputs at (t, X)."""
         if not self.has_indicators:
             return np.zeros(0)
+        if self.compiled is not None and self.compiled.Z is not None:     # every one in CasADi: one call
+            return self.compiled.indicators(t, X)
         if self.compiled is not None:
             U = self.compiled.inputs(t, X)
             us = self.compiled._uslices

@@ -118,6 +118,7 @@ class CompiledBlock:
         self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
         self._F, self._J, self._G, self._Ft = (_Buffered(f, [self._t, self._x, self._p])
                                                for f in (self.F, self.J, self.G, self.Ft))
+        self._Z = None if self.Z is None else _Buffered(self.Z, [self._t, self._x, self._p])
         self._yoff, self._uoff = block._yoff, block._uoff
         y, u = block._yoff, block._uoff
         self._parts = [(comp, sl, slice(int(y[k]), int(y[k + 1])), slice(int(u[k]), int(u[k + 1])))
@@ -142,6 +143,9 @@ class CompiledBlock:
         self._load_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Yb, self._Ub)]
         self._in_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Ys, self._Us)]
         self._rhs_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Fb)]
+        if kernel.indicators is not None:
+            self._Zb = np.zeros(self.block.n_indicators)
+            self._z_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Zb)]
 
     def _c(self, fn, args) -> None:
         if fn(*args):
@@ -173,6 +177,15 @@ class CompiledBlock:
             self._c(self._kernel.rhs, self._rhs_args)
             return self._Fb.copy()
         return self._F()[0].ravel().copy()
+
+    def indicators(self, t: float, X: np.ndarray) -> np.ndarray:
+        """The block's compiled indicators Z(t, X, P) (outside inputs as last set); needs ``Z``."""
+        self._t[0] = t
+        self._x[:] = X
+        if self._kernel is not None and self._kernel.indicators is not None:
+            self._c(self._kernel.indicators, self._z_args)
+            return self._Zb.copy()
+        return self._Z()[0].ravel().copy()
 
     def jacobian(self, t: float, X: np.ndarray) -> np.ndarray:
         self._t[0] = t

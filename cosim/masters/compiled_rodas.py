@@ -17,8 +17,9 @@ step; a step-count bound and the ``t + h == t`` guard are inside.  The indicator
 after every accepted step: compiled with the block (Z(t, X, P) from the components'
 ``casadi_indicators``) or, where a component gives none, by a call back into Python
 (``ctypes``).  With the block's G (outputs and inputs) and F also in the library
-(``block_outputs``, ``block_rhs``), loading the block and the indicators' inputs cost one C call
-each instead of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issue 14
+(``block_outputs``, ``block_rhs``, and ``block_indicators`` with Z), loading the block, the
+indicators' inputs and the compiled indicators (Brent's iterations) cost one C call each instead
+of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issue 14
 tenth session, scenarios/results/bench/i14_s10a, interleaved at load 7-10): simulation CPU 0.79x
 the ninth session's, the framework's CPU per event 0.66x, every recorded array bit-identical; the
 per-step Python overhead the loop removes was small next to the C step itself.
@@ -164,6 +165,13 @@ CASADI_SYMBOL_EXPORT int block_rhs(const double *t, const double *x, const doubl
 }
 
 #define NZC %(nz)d
+#if NZC > 0
+/* the block's indicators Z(t, X, P) */
+CASADI_SYMBOL_EXPORT int block_indicators(const double *t, const double *x, const double *p, double *z) {
+  arg_[0] = t; arg_[1] = x; arg_[2] = p; res_[0] = z;
+  return %(z)s(arg_, res_, iw_, w_, 0);
+}
+#endif
 /* Some indicator nonzero in za has another sign in zb (hybrid.sign_changed, NaN included). */
 static int rodas_sign_changed(const double *za, const double *zb, int nz) {
   for (int i = 0; i < nz; i++) {
@@ -258,12 +266,15 @@ class Kernel:
         self.fn.argtypes = [ctypes.c_void_p] * 7
         self.fn.restype = ctypes.c_int
         # block_outputs(t, X, P, Y, U), block_rhs(t, X, P, F) and rodas_run when built with G
-        self.outputs = self.rhs = self.run = None
+        self.outputs = self.rhs = self.run = self.indicators = None
         if outputs:
             self.outputs, self.rhs, self.run = self.lib.block_outputs, self.lib.block_rhs, self.lib.rodas_run
             self.outputs.argtypes, self.rhs.argtypes = [ctypes.c_void_p] * 5, [ctypes.c_void_p] * 4
             self.run.argtypes = [ctypes.c_void_p] * 10
             self.outputs.restype = self.rhs.restype = self.run.restype = ctypes.c_int
+            if hasattr(self.lib, "block_indicators"):     # built with the compiled Z
+                self.indicators = self.lib.block_indicators
+                self.indicators.argtypes, self.indicators.restype = [ctypes.c_void_p] * 4, ctypes.c_int
         self.n, self.path, self.compile_s = n, path, compile_s
 
 
