@@ -295,11 +295,12 @@ class System:
         for n, s in state.items():
             self.components[n].set_state(s)
 
-    def check_finite(self, t: float) -> None:
+    def check_finite(self, t: float, outputs: np.ndarray | None = None) -> None:
         """Raise, naming the component and variable, when an output is NaN or infinite (one sum
         over every output: NaN and inf propagate into it; a non-finite sum, also one that
-        overflows, is checked component by component)."""
-        if math.isfinite(self.output_vector().sum()):
+        overflows, is checked component by component).  ``outputs``: ``output_vector()`` if
+        already taken."""
+        if math.isfinite((self.output_vector() if outputs is None else outputs).sum()):
             return
         for name, comp in self.components.items():
             if not math.isfinite(comp.y.sum()) and not np.all(np.isfinite(comp.y)):

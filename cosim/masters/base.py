@@ -57,15 +57,16 @@ class OscillationWatch:
         self._start = np.zeros(n)
         self._counting = False      # some count is nonzero
 
-    def check(self, t: float) -> None:
+    def check(self, t: float, outputs: np.ndarray | None = None) -> None:
+        """One macro step's check; ``outputs``: ``system.output_vector()`` if already taken."""
         if not self.refs:
             return
-        y = self.system.coupling_values()
+        y = self.system.coupling_values() if outputs is None else outputs[self.system._coupling_index]
         if self._last is not None:
             d = y - self._last
-            abs_d, sign_d = np.abs(d), np.sign(d)
-            # a flip: the increment changes sign and grows (d != 0 follows from |d| > |diff|)
-            flips = (sign_d == self._neg_sign) & (abs_d > self._abs_diff)
+            # a flip: the increment changes sign and grows, -sign(d_prev) d > |d_prev| (the same
+            # set as sign(d) == -sign(d_prev) and |d| > |d_prev|, in one product: 0 or NaN is no flip)
+            flips = self._neg_sign * d > self._abs_diff
             if flips.any():
                 self._start = np.where(flips & (self._count == 0), np.abs(self._diff), self._start)
                 self._count = np.where(flips, self._count + 1, 0)
@@ -80,7 +81,9 @@ class OscillationWatch:
             elif self._counting:
                 self._count[:] = 0
             self._counting = bool(flips.any())
-            self._diff, self._abs_diff, self._neg_sign = d, abs_d, -sign_d
+            self._diff, self._abs_diff = d, np.abs(d)
+            self._neg_sign = np.sign(d)
+            np.negative(self._neg_sign, out=self._neg_sign)
         self._last = y
 
 
@@ -118,8 +121,9 @@ class Master(ABC):
         """Advance the whole system from ``t`` by at most ``h``; return the step taken."""
         taken = self._advance(t, h)
         self.stats.steps += 1
-        self.system.check_finite(t + taken)
-        self._watch.check(t + taken)
+        outputs = self.system.output_vector()      # one copy for both checks
+        self.system.check_finite(t + taken, outputs)
+        self._watch.check(t + taken, outputs)
         return taken
 
     @abstractmethod

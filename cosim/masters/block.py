@@ -69,7 +69,8 @@ class ContinuousBlock:
         self.latched = {}
         source = {(k, i): (src, o, f) for k, links in enumerate(self._links) for i, src, o, f in reversed(links)}
         self._holds = [(key, T, *source.get(key, (None, 0, 1.0))) for key, T in self.holds.items()]
-        self._with_time_event = [c for c in self.comps if type(c).time_event is not ContinuousComponent.time_event]
+        self._with_time_event = [k for k, c in enumerate(self.comps)
+                                 if type(c).time_event is not ContinuousComponent.time_event]
 
     # ---- held inputs (zero-order holds) ---------------------------------------------------------
     def _source_value(self, key, src, o: int, f: float) -> float:
@@ -153,11 +154,12 @@ class ContinuousBlock:
             return np.zeros(0)
         return np.concatenate([c.derivatives(t, c.x, c.u) for c in self.comps])
 
-    def outside_inputs(self) -> np.ndarray:
-        """The block inputs that come from outside the block (a change is a discontinuity)."""
+    def outside_inputs(self) -> list[float]:
+        """The block inputs that come from outside the block (a change is a discontinuity), as
+        Python floats (compared as a list: NaN differs from itself, as in ``np.array_equal``)."""
         latched = self.latched
-        return np.array([latched[(k, i)] if (k, i) in latched else src.y[o] * f
-                         for k, i, src, o, f in self._outside_links], float)
+        return [float(latched[(k, i)]) if (k, i) in latched else float(src.y[o] * f)
+                for k, i, src, o, f in self._outside_links]
 
     def indicators(self, t: float, X: np.ndarray) -> np.ndarray:
         """The state-event indicators at (t, X), without loading the block (one per solver step
@@ -179,32 +181,28 @@ class ContinuousBlock:
     def apply_time_events(self, t: float, X: np.ndarray, loaded: bool = False) -> np.ndarray:
         """The states after a time event at t (each component's ``time_event``); ``loaded``:
         the block is already loaded at (t, X) with the current outside inputs."""
-        events = self._with_time_event
-        return self._reinitialise(t, X, lambda k, c: c.time_event(t, c.x.copy(), c.u) if c in events else None, loaded)
+        return self._reinitialise(t, X, self._with_time_event, lambda k, c: c.time_event(t, c.x.copy(), c.u), loaded)
 
     def apply_state_events(self, t: float, X: np.ndarray, which: np.ndarray) -> np.ndarray:
         """The states after the state events ``which`` (indicators) at t (``state_event`` of
         each component with a fired indicator)."""
-        def reset(k, c):
-            w = which[self._z_slices[k]]
-            return c.state_event(t, c.x.copy(), c.u, w) if w.any() else None
-        return self._reinitialise(t, X, reset)
+        z = self._z_slices
+        fired = [k for k in self._with_indicators if which[z[k]].any()]
+        return self._reinitialise(t, X, fired, lambda k, c: c.state_event(t, c.x.copy(), c.u, which[z[k]]))
 
-    def _reinitialise(self, t, X, new_state, loaded=False):
-        """X with each component's slice replaced by ``new_state(k, comp)`` (None: unchanged),
-        the block loaded at (t, X) first (unless ``loaded``) and left loaded at (t, new X).  The
+    def _reinitialise(self, t, X, ks, new_state, loaded=False):
+        """X with the slice of each component k in ``ks`` replaced by ``new_state(k, comp)``, the
+        block loaded at (t, X) first (unless ``loaded``) and left loaded at (t, new X).  The
         reload is skipped when no state and no mode (``discrete_state``) changed: an event
         changes nothing else a component's outputs and derivatives see (``time_event``)."""
         if not loaded:
             self.load(t, X)
-        modes = [np.array(c.discrete_state(), float) for c in self._modal]
+        modes = [list(c.discrete_state()) for c in self._modal]
         X_new = X.copy()
-        for k, (comp, sl) in enumerate(zip(self.comps, self.slices)):
-            x = new_state(k, comp)
-            if x is not None:
-                X_new[sl] = x
-        if not np.array_equal(X_new, X) or any(not np.array_equal(m, c.discrete_state())
-                                                 for m, c in zip(modes, self._modal)):
+        comps, slices = self.comps, self.slices
+        for k in ks:
+            X_new[slices[k]] = new_state(k, comps[k])
+        if X_new.tolist() != X.tolist() or any(m != list(c.discrete_state()) for m, c in zip(modes, self._modal)):
             self.load(t, X_new)
         return X_new
 

@@ -480,7 +480,7 @@ class HybridMaster(Master):
         """After events: the block restarts if its outside inputs changed (a discontinuity),
         and its components take the new inputs in event mode (``time_event``: the release)."""
         u = self.block.outside_inputs()
-        changed = self._outside is None or not np.array_equal(u, self._outside)
+        changed = self._outside is None or u != self._outside
         if changed and self._solver is not None:
             self._solver, self._pending = None, None
         self._outside = u
