@@ -28,6 +28,8 @@ BENCHMARKS.md).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..component import ContinuousComponent
@@ -91,7 +93,7 @@ class ContinuousBlock:
         te = np.inf
         for key, T, src, o, f in self._holds:
             if self._source_value(key, src, o, f) != self.latched[key]:
-                te = min(te, (np.floor(t / T + 1e-9) + 1) * T)
+                te = min(te, (math.floor(t / T + 1e-9) + 1) * T)
         return te
 
     def compile(self, jit: bool = False) -> bool:
