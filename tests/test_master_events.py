@@ -193,6 +193,8 @@ def test_the_oscillation_watch_counts_flips_as_the_sign_rule_does():
     rng = np.random.default_rng(3)
     rows = rng.choice([-2.0, -1.0, 0.0, 0.0, 1.0, 3.0], size=(400, 6)).cumsum(axis=0)
     rows[50:60, 2] = np.nan
+    rows[200:203, 1], rows[300, 3] = np.inf, -np.inf         # increments of inf, -inf and nan
+    rows[310:314, 0] = [1e-300, -1e-300, 2e-300, -4e-300]   # products of increments underflow
     rows[100:140, 4] = 7.0 * (-1.5) ** np.arange(40)       # a growing period-2 oscillation, stopped in time
     watch = OscillationWatch(_Scripted(rows), window=10 ** 6)
     counts = []
