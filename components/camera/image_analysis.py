@@ -97,6 +97,7 @@ import numpy as np
 from scipy import ndimage
 from skimage.measure import find_contours
 
+from components.camera import compiled_analysis
 from components.cell.reduced import axis_deformation
 
 STATUS_OK = "ok"
@@ -298,7 +299,7 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
             guess: tuple[float, float] | None = None, max_residual: float = 0.5,
             keep_boundary: bool = False, psf_sigma_px: float = 0.0,
             correct_curvature: bool = True, hint: tuple[float, float] | None = None,
-            search_window: int = 32, moment_margin: int = 2, complete=None) -> Measurement:
+            search_window: int = 32, moment_margin: int = 2, complete=None, compiled: bool = True) -> Measurement:
     """Measure the cell in one frame (see the module docstring); never raises on content.
 
     ``hint`` = (col, row), e.g. the last measured or the predicted centre: the whole pipeline
@@ -323,7 +324,7 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
                      polarity, sigma_denoise, edge_level, method, min_snr, min_area, select,
                      None if guess is None else (guess[0] - c0, guess[1] - r0), max_residual,
                      keep_boundary, psf_sigma_px, correct_curvature,
-                     (r0 > 0, c0 > 0, r1 < H, c1 < W), moment_margin)
+                     (r0 > 0, c0 > 0, r1 < H, c1 < W), moment_margin, compiled)
         if m.found:
             m.x += c0
             m.y += r0
@@ -334,7 +335,7 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
         complete()
     return _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min_snr,
                     min_area, select, guess, max_residual, keep_boundary, psf_sigma_px,
-                    correct_curvature, (False, False, False, False), moment_margin)
+                    correct_curvature, (False, False, False, False), moment_margin, compiled)
 
 
 def analysis_window(shape, hint, search_window: int = 32) -> tuple[slice, slice] | None:
@@ -354,9 +355,11 @@ def analysis_window(shape, hint, search_window: int = 32) -> tuple[slice, slice]
 
 def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min_snr, min_area,
              select, guess, max_residual, keep_boundary, psf_sigma_px, correct_curvature,
-             inner_sides, moment_margin=2) -> Measurement:
+             inner_sides, moment_margin=2, compiled=True) -> Measurement:
     """The pipeline on one array.  ``inner_sides`` = (top, left, bottom, right): True where the
-    array side is a window cut inside the frame (touching it means "look at the full frame")."""
+    array side is a window cut inside the frame (touching it means "look at the full frame").
+    ``compiled``: steps 2-6 of the contour method by the C library (compiled_analysis) when it
+    is available, else (and for the other methods) in numpy / scipy / scikit-image."""
     if background is not None:
         g = np.subtract(frame, background, dtype=float)
     else:
@@ -365,6 +368,17 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
         np.negative(g, out=g)
     if g.ndim != 2 or min(g.shape) < 8:
         return _not_found("bad_frame")
+    fn = compiled_analysis.library() if compiled and method == "contour" and select == "largest" \
+        and sigma_denoise > 0 else None
+    if fn is not None:
+        code, out, pts = compiled_analysis.window_stages(
+            fn, g, _gaussian_weights(float(sigma_denoise), 3.0), float(sigma_denoise), min_snr, min_area, edge_level)
+        if code == compiled_analysis.FIT:
+            return _boundary_measurement(pts[:, 0], pts[:, 1], g.shape[0], g.shape[1], float(out[3]), float(out[2]),
+                                         float(out[4]), method, sigma_denoise, psf_sigma_px, correct_curvature,
+                                         max_residual, keep_boundary)
+        if code != compiled_analysis.TIE:
+            return _not_found(compiled_analysis.STATUS[code], area=float(out[3]), snr=float(out[2]))
     med = _percentile(g[::2, ::2].ravel(), 50.0)      # the median
     # pixel noise from neighbour differences (robust to smooth structure, sees quantisation)
     dg = np.diff(g[::2], axis=1)
@@ -436,12 +450,20 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
         return _moments(g, obj, sl, H, W, float(vals.size), snr, level, psf_sigma_px, moment_margin)
     else:
         raise ValueError(f"method must be 'contour', 'pixel' or 'moments': {method!r}")
+    return _boundary_measurement(cols, rows, H, W, float(vals.size), snr, level, method, sigma_denoise,
+                                 psf_sigma_px, correct_curvature, max_residual, keep_boundary)
+
+
+def _boundary_measurement(cols, rows, H, W, area, snr, level, method, sigma_denoise, psf_sigma_px,
+                          correct_curvature, max_residual, keep_boundary) -> Measurement:
+    """Steps 7-9 on the boundary points (cols, rows) of the object of ``area`` pixels in an
+    H x W array: the ellipse fit, the curvature correction (contour method) and D."""
     try:
         xc, yc, a, b, ang, P, res = fit_ellipse(cols, rows)
     except (EllipseFitError, np.linalg.LinAlgError):
-        return _not_found("fit_failed", area=float(vals.size), snr=snr)
+        return _not_found("fit_failed", area=area, snr=snr)
     if not (math.isfinite(a) and math.isfinite(b)) or b <= 0 or not (0 <= xc < W and 0 <= yc < H):
-        return _not_found("fit_failed", area=float(vals.size), snr=snr)
+        return _not_found("fit_failed", area=area, snr=snr)
     if method == "contour" and correct_curvature:
         # the half-level contour of an edge blurred by a Gaussian s lies s^2 kappa / 2 inside
         # the true edge (kappa = curvature: a / b^2 at the major vertices, b / a^2 at the minor)
@@ -450,10 +472,10 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
     if b < 1.0 or (a - b) / (a + b) > 0.6:
         # not a cell: with the 2 px filter a dim fluorescent frame's noise forms blobs of
         # 20-40 px (above min_area) whose contours fit needle-like "ellipses" (b 0.1-0.6 px)
-        return _not_found("fit_failed", area=float(vals.size), snr=snr)
+        return _not_found("fit_failed", area=area, snr=snr)
     status = STATUS_OK if res <= max(max_residual, 0.05 * b) else "poor_fit"
     return Measurement(status == STATUS_OK, status, xc, yc, a, b, ang, (a - b) / (a + b),
-                       axis_deformation(a, b, ang), res, float(vals.size), float(snr), level,
+                       axis_deformation(a, b, ang), res, area, float(snr), level,
                        np.column_stack([cols, rows]) if keep_boundary else None)
 
 

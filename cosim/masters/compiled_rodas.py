@@ -245,8 +245,32 @@ def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | Non
     return cg.dump() + kernel
 
 
-def cache_dir() -> Path:
-    return Path(os.environ.get("COSIM_CACHE_DIR") or platformdirs.user_cache_dir("cosim")) / "rodas"
+def cache_dir(kind: str = "rodas") -> Path:
+    return Path(os.environ.get("COSIM_CACHE_DIR") or platformdirs.user_cache_dir("cosim")) / kind
+
+
+def shared_library(src: str, kind: str, flags=FLAGS) -> tuple[Path, float]:
+    """The shared library of the C source ``src`` built with the system C compiler (``CC``,
+    default ``cc``) and ``flags``, cached under ``cache_dir(kind)`` by the SHA-256 of the source
+    and the command: (its path, the compile time in s, 0 on a hit).  Raises OSError or
+    subprocess.SubprocessError when the compiler is missing or fails."""
+    cc = shlex.split(os.environ.get("CC", "cc"))
+    key = hashlib.sha256((src + "\0" + " ".join(cc + list(flags))).encode()).hexdigest()[:24]
+    folder = cache_dir(kind)
+    path = folder / f"{kind}_{key}.so"
+    if path.exists():
+        return path, 0.0
+    folder.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(dir=folder) as tmp:
+        c_file, so = Path(tmp) / f"{kind}.c", Path(tmp) / f"{kind}.so"
+        c_file.write_text(src)
+        subprocess.run(cc + list(flags) + ["-o", str(so), str(c_file), "-lm"], check=True, capture_output=True,
+                       text=True, timeout=600)
+        os.replace(so, path)     # atomic: a parallel process sees no half-written library
+    compile_s = time.perf_counter() - t0
+    log.info("compiled %s in %.2f s", path.name, compile_s)
+    return path, compile_s
 
 
 class Kernel:
@@ -277,23 +301,8 @@ def kernel_for(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function |
     except RuntimeError as exc:      # a function CasADi's code generator does not support
         log.warning("no compiled RODAS4 step (code generation: %s); the Python step is used", str(exc)[:300])
         return None
-    cc = shlex.split(os.environ.get("CC", "cc"))
-    key = hashlib.sha256((src + "\0" + " ".join(cc + FLAGS)).encode()).hexdigest()[:24]
-    folder = cache_dir()
-    path = folder / f"rodas_{key}.so"
-    compile_s = 0.0
     try:
-        if not path.exists():
-            folder.mkdir(parents=True, exist_ok=True)
-            t0 = time.perf_counter()
-            with tempfile.TemporaryDirectory(dir=folder) as tmp:
-                c_file, so = Path(tmp) / "rodas.c", Path(tmp) / "rodas.so"
-                c_file.write_text(src)
-                subprocess.run(cc + FLAGS + ["-o", str(so), str(c_file), "-lm"], check=True, capture_output=True,
-                               text=True, timeout=600)
-                os.replace(so, path)     # atomic: a parallel process sees no half-written library
-            compile_s = time.perf_counter() - t0
-            log.info("compiled RODAS4 step %s in %.2f s", path.name, compile_s)
+        path, compile_s = shared_library(src, "rodas")
         return Kernel(path, F.sparsity_in(1).numel(), compile_s, outputs=G is not None)
     except (OSError, subprocess.SubprocessError) as exc:
         detail = getattr(exc, "stderr", None) or exc
