@@ -51,7 +51,7 @@ FLAGS = ("-O2", "-shared", "-fPIC", "-ffp-contract=off")
 
 FIT, NO_OBJECT, TOO_SMALL, EDGE, NO_CONTOUR, TIE = range(6)
 STATUS = {NO_OBJECT: "no_object", TOO_SMALL: "too_small", EDGE: "edge", NO_CONTOUR: "fit_failed"}
-N_OUT = 6     # out: median, sigma_d, snr, area, level, number of points
+N_OUT = 14    # out: median, sigma_d, snr, area, level, number of points, conic (6), Sampson rms, fitted
 
 SOURCE = r"""
 /* window stages of components.camera.image_analysis (components.camera.compiled_analysis) */
@@ -140,8 +140,114 @@ static void unite(int *parent, int a, int b) {      /* the root is the smaller i
   if (a < b) parent[b] = a; else if (b < a) parent[a] = b;
 }
 
+/* Halir-Flusser conic of n points (col, row) and the rms Sampson distance, as
+   image_analysis.fit_conic_halir_flusser and sampson_rms: 0, or 1 where the Python fit decides
+   (too few points, a degenerate or singular scatter, complex or not exactly one elliptical
+   eigenvector).  The 3 x 3 eigenproblem: the real roots of the characteristic cubic
+   (trigonometric form, two Newton polishes), eigenvectors as the largest cross product of two
+   rows of M - lambda I. */
+static int fit_conic(const double *pts, int n, double *P, double *res) {
+  if (n < 5) return 1;
+  double mx = 0.0, my = 0.0;
+  for (int i = 0; i < n; i++) { mx += pts[2 * i]; my += pts[2 * i + 1]; }
+  mx /= n; my /= n;
+  double ss = 0.0;
+  for (int i = 0; i < n; i++) { double dx = pts[2 * i] - mx, dy = pts[2 * i + 1] - my; ss += dx * dx + dy * dy; }
+  double s = sqrt(0.5 * ss / n);
+  if (!(s > 0)) return 1;
+  double S[6][6] = {{0}};
+  for (int i = 0; i < n; i++) {
+    double x = (pts[2 * i] - mx) / s, y = (pts[2 * i + 1] - my) / s;
+    double d[6] = {x * x, x * y, y * y, x, y, 1.0};
+    for (int a = 0; a < 6; a++) for (int b = a; b < 6; b++) S[a][b] += d[a] * d[b];
+  }
+  for (int a = 0; a < 6; a++) for (int b = 0; b < a; b++) S[a][b] = S[b][a];
+  /* T = -S3^-1 S2' by LU with partial pivoting */
+  double L[3][3], T[3][3];
+  int piv[3];
+  for (int a = 0; a < 3; a++) for (int b = 0; b < 3; b++) L[a][b] = S[3 + a][3 + b];
+  for (int k = 0; k < 3; k++) {
+    int p = k;
+    for (int i = k + 1; i < 3; i++) if (fabs(L[i][k]) > fabs(L[p][k])) p = i;
+    piv[k] = p;
+    if (p != k) for (int j = 0; j < 3; j++) { double t = L[k][j]; L[k][j] = L[p][j]; L[p][j] = t; }
+    if (L[k][k] == 0.0) return 1;
+    for (int i = k + 1; i < 3; i++) {
+      L[i][k] /= L[k][k];
+      for (int j = k + 1; j < 3; j++) L[i][j] -= L[i][k] * L[k][j];
+    }
+  }
+  for (int c = 0; c < 3; c++) {          /* column c of T: S3 t = -S2[c, :] */
+    double b[3] = {-S[c][3], -S[c][4], -S[c][5]};
+    for (int k = 0; k < 3; k++) if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+    for (int i = 1; i < 3; i++) for (int j = 0; j < i; j++) b[i] -= L[i][j] * b[j];
+    for (int i = 2; i >= 0; i--) { for (int j = i + 1; j < 3; j++) b[i] -= L[i][j] * b[j]; b[i] /= L[i][i]; }
+    for (int i = 0; i < 3; i++) T[i][c] = b[i];
+  }
+  double M0[3][3], M[3][3];
+  for (int a = 0; a < 3; a++) for (int b = 0; b < 3; b++) {
+    double acc = S[a][b];
+    for (int k = 0; k < 3; k++) acc += S[a][3 + k] * T[k][b];
+    M0[a][b] = acc;
+  }
+  for (int b = 0; b < 3; b++) { M[0][b] = M0[2][b] * 0.5; M[1][b] = -M0[1][b]; M[2][b] = M0[0][b] * 0.5; }
+  double tr = M[0][0] + M[1][1] + M[2][2];
+  double c1 = M[0][0] * M[1][1] - M[0][1] * M[1][0] + M[0][0] * M[2][2] - M[0][2] * M[2][0]
+            + M[1][1] * M[2][2] - M[1][2] * M[2][1];
+  double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0])
+             + M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+  /* lambda^3 - tr lambda^2 + c1 lambda - det = 0; lambda = u + tr / 3, u^3 + p u + q = 0 */
+  double p = c1 - tr * tr / 3.0, q = -2.0 * tr * tr * tr / 27.0 + tr * c1 / 3.0 - det;
+  if (!(p < 0.0) || 4.0 * p * p * p + 27.0 * q * q > 0.0) return 1;
+  double amp = 2.0 * sqrt(-p / 3.0), arg = 1.5 * q / p * sqrt(-3.0 / p);
+  if (arg > 1.0) arg = 1.0;
+  if (arg < -1.0) arg = -1.0;
+  double phi = acos(arg) / 3.0, v[3] = {0.0, 0.0, 0.0};
+  int found = 0;
+  for (int k = 0; k < 3; k++) {
+    double lam = amp * cos(phi - 2.0 * M_PI * k / 3.0) + tr / 3.0;
+    for (int it = 0; it < 2; it++) {
+      double f = ((lam - tr) * lam + c1) * lam - det, df = (3.0 * lam - 2.0 * tr) * lam + c1;
+      if (df != 0.0) lam -= f / df;
+    }
+    double A[3][3], best = 0.0, e[3] = {0.0, 0.0, 0.0};
+    for (int a = 0; a < 3; a++) for (int b = 0; b < 3; b++) A[a][b] = M[a][b] - (a == b ? lam : 0.0);
+    for (int i = 0; i < 3; i++) {
+      const double *r = A[i], *t = A[(i + 1) % 3];
+      double c[3] = {r[1] * t[2] - r[2] * t[1], r[2] * t[0] - r[0] * t[2], r[0] * t[1] - r[1] * t[0]};
+      double nn = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+      if (nn > best) { best = nn; e[0] = c[0]; e[1] = c[1]; e[2] = c[2]; }
+    }
+    if (!(best > 0.0)) return 1;
+    if (4.0 * e[0] * e[2] - e[1] * e[1] > 0.0) { found++; v[0] = e[0]; v[1] = e[1]; v[2] = e[2]; }
+  }
+  if (found != 1) return 1;
+  double A = v[0], B = v[1], C = v[2];
+  double Dn = T[0][0] * A + T[0][1] * B + T[0][2] * C, En = T[1][0] * A + T[1][1] * B + T[1][2] * C;
+  double Fn = T[2][0] * A + T[2][1] * B + T[2][2] * C;
+  P[0] = A; P[1] = B; P[2] = C;
+  P[3] = -2 * A * mx - B * my + Dn * s;
+  P[4] = -B * mx - 2 * C * my + En * s;
+  P[5] = A * mx * mx + B * mx * my + C * my * my - Dn * s * mx - En * s * my + Fn * s * s;
+  double nrm = 0.0;
+  for (int i = 0; i < 6; i++) nrm += P[i] * P[i];
+  nrm = sqrt(nrm);
+  double sign = P[0] >= 0 ? 1.0 : -1.0;
+  for (int i = 0; i < 6; i++) P[i] = sign * P[i] / nrm;
+  double acc = 0.0;
+  for (int i = 0; i < n; i++) {
+    double x = pts[2 * i], y = pts[2 * i + 1];
+    double qv = P[0] * x * x + P[1] * x * y + P[2] * y * y + P[3] * x + P[4] * y + P[5];
+    double gx = 2 * P[0] * x + P[1] * y + P[3], gy = P[1] * x + 2 * P[2] * y + P[4], g2 = gx * gx + gy * gy;
+    acc += qv * qv / (g2 > 1e-300 ? g2 : 1e-300);
+  }
+  *res = sqrt(acc / n);
+  return 0;
+}
+
 /* g: H x W window; w: 2r + 1 Gaussian weights; pts: room for 4 H W doubles (col, row pairs);
-   out: median, sigma_d, snr, area, level, number of points.  Returns FIT or a status. */
+   out: median, sigma_d, snr, area, level, number of points, the conic (6), its rms Sampson distance,
+   1 if the conic was fitted here.  Returns FIT or a status. */
 int window_analysis(const double *g, int H, int W, const double *w, int r, double sigma_denoise,
                     double min_snr, double min_area, double edge_level, double *pts, double *out) {
   const int N = H * W, hs = (H + 1) / 2, ws = (W + 1) / 2;
@@ -291,6 +397,7 @@ int window_analysis(const double *g, int H, int W, const double *w, int r, doubl
   }
   out[5] = npts;
   code = (rmin_p <= 0 || cmin_p <= 0 || rmax_p >= H - 1 || cmax_p >= W - 1) ? EDGE : FIT;
+  if (code == FIT) out[13] = fit_conic(pts, npts, out + 6, out + 12) == 0;
 done:
   free(sub); free(tmp); free(den); free(vals); free(parent); free(label); free(stack); free(seg); free(edge_seg);
   free(edge_pt); free(mask); free(outside); free(count);
@@ -317,8 +424,9 @@ def library():
 
 def window_stages(fn, g: np.ndarray, weights: np.ndarray, sigma_denoise: float, min_snr: float, min_area: float,
                   edge_level: float):
-    """Run the compiled stages on g (2-D float64): (code, out, points), points an (n, 2) array of
-    (col, row) when code is FIT (module docstring)."""
+    """Run the compiled stages on g (2-D float64): (code, out, points, conic), points an (n, 2)
+    array of (col, row) when code is FIT, conic = (P, rms Sampson distance) when the C fit
+    decided, else None (module docstring)."""
     g = np.ascontiguousarray(g, dtype=float)
     H, W = g.shape
     pts = np.empty(4 * H * W)
@@ -327,4 +435,6 @@ def window_stages(fn, g: np.ndarray, weights: np.ndarray, sigma_denoise: float, 
               float(min_area), edge_level, pts.ctypes.data, out.ctypes.data)
     if code > TIE:
         raise MemoryError("the compiled window analysis could not allocate its buffers")
-    return code, out, pts[:2 * int(out[5])].reshape(-1, 2) if code == FIT else None
+    if code != FIT:
+        return code, out, None, None
+    return code, out, pts[:2 * int(out[5])].reshape(-1, 2), (out[6:12], float(out[12])) if out[13] else None

@@ -371,12 +371,12 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
     fn = compiled_analysis.library() if compiled and method == "contour" and select == "largest" \
         and sigma_denoise > 0 else None
     if fn is not None:
-        code, out, pts = compiled_analysis.window_stages(
+        code, out, pts, conic = compiled_analysis.window_stages(
             fn, g, _gaussian_weights(float(sigma_denoise), 3.0), float(sigma_denoise), min_snr, min_area, edge_level)
         if code == compiled_analysis.FIT:
             return _boundary_measurement(pts[:, 0], pts[:, 1], g.shape[0], g.shape[1], float(out[3]), float(out[2]),
                                          float(out[4]), method, sigma_denoise, psf_sigma_px, correct_curvature,
-                                         max_residual, keep_boundary)
+                                         max_residual, keep_boundary, conic)
         if code != compiled_analysis.TIE:
             return _not_found(compiled_analysis.STATUS[code], area=float(out[3]), snr=float(out[2]))
     med = _percentile(g[::2, ::2].ravel(), 50.0)      # the median
@@ -455,11 +455,17 @@ def _analyse(frame, background, polarity, sigma_denoise, edge_level, method, min
 
 
 def _boundary_measurement(cols, rows, H, W, area, snr, level, method, sigma_denoise, psf_sigma_px,
-                          correct_curvature, max_residual, keep_boundary) -> Measurement:
+                          correct_curvature, max_residual, keep_boundary, conic=None) -> Measurement:
     """Steps 7-9 on the boundary points (cols, rows) of the object of ``area`` pixels in an
-    H x W array: the ellipse fit, the curvature correction (contour method) and D."""
+    H x W array: the ellipse fit (``conic`` = (P, rms Sampson distance) when the compiled
+    window stages fitted it), the curvature correction (contour method) and D."""
     try:
-        xc, yc, a, b, ang, P, res = fit_ellipse(cols, rows)
+        if conic is None:
+            P = fit_conic_halir_flusser(cols, rows)
+            res = sampson_rms(P, np.asarray(cols, float), np.asarray(rows, float))
+        else:
+            P, res = conic
+        xc, yc, a, b, ang = conic_to_ellipse(P)
     except (EllipseFitError, np.linalg.LinAlgError):
         return _not_found("fit_failed", area=area, snr=snr)
     if not (math.isfinite(a) and math.isfinite(b)) or b <= 0 or not (0 <= xc < W and 0 <= yc < H):
