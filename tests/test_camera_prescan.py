@@ -80,3 +80,26 @@ def test_a_cell_free_frame_is_not_analysed_and_a_kept_one_is_complete():
     cam.set_inputs({"x": 0.0, "y": 0.0, "a": a, "b": b, "angle": 0.0})
     cam.sample(cam.sample_period, cam.u.copy())
     assert cam.queue.popleft()[2] is not None
+
+
+def test_cached_cell_free_draw_is_the_drawn_background():
+    """draw_binned(None) (the cell-free frame's bin sums made once) draws the same sums and
+    pixels, bit for bit, as draw_binned of the cell-free expectation with the same generator;
+    where light_misses says so, the expected frame is the cell-free one (and a cell in the
+    ROI is not missed)."""
+    for contrast, roi in (("fluorescent", (42, 38)), ("brightfield", (40, 36))):
+        cam, _ = _cell_frame(contrast, roi=roi)
+        r = cam.renderer
+        for k in range(3):
+            cached, direct = np.random.default_rng(k), np.random.default_rng(k)
+            s1, p1 = r.draw_binned(None, cached, Prescan.BIN)
+            s2, p2 = r.draw_binned(r.expected(None), direct, Prescan.BIN)
+            np.testing.assert_array_equal(s1, s2)
+            np.testing.assert_array_equal(p1(), p2())
+        a, b = axes_for(0.05, 5e-6)
+        misses = []
+        for x in np.linspace(-40e-6, 40e-6, 33):
+            cell = CellState(x, 0.0, 0.0, a, b, 0.0)
+            misses.append(r.light_misses(cell))
+            assert np.array_equal(r.expected(cell), r.expected(None)) or not misses[-1], x
+        assert any(misses) and not all(misses) and not r.light_misses(CellState(0.0, 0.0, 0.0, a, b, 0.0))

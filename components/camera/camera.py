@@ -263,7 +263,7 @@ class Camera(DiscreteComponent):
         win = analysis_window((r.sensor.height, r.sensor.width), hint, window)
         m = None
         if win is None:                 # the whole ROI: its bin sums first (Prescan)
-            sums, pixels = r.draw_binned(r.expected(cell), self.rng, Prescan.BIN)
+            sums, pixels = r.draw_binned(None if r.light_misses(cell) else r.expected(cell), self.rng, Prescan.BIN)
             if self.prescan.fires(sums):
                 frame, complete = pixels(), None
             else:

@@ -140,6 +140,7 @@ class Renderer:
         self.xc = self.roi_centre[0] + (np.arange(W) - (W - 1) / 2) * p
         self.yc = self.roi_centre[1] - (np.arange(H) - (H - 1) / 2) * p
         self._bg = self._background_expected()
+        self._binned_background = None     # (b, draw_binned's sums of the cell-free frame)
 
     # ---- coordinates ------------------------------------------------------------------
     def to_pixel(self, x: float, y: float) -> tuple[float, float]:
@@ -224,6 +225,17 @@ class Renderer:
         C = blur(C, h, ob.psf_sigma, rho, L)
         return r0, c0, bin_pixels(C, s)
 
+    def light_misses(self, cell: CellState | None, region: tuple[slice, slice] | None = None) -> bool:
+        """Whether the cell's light (its patch) misses the ROI or its ``region``: the expected
+        frame is then the cell-free one."""
+        if cell is None:
+            return True
+        H, W = self._bg.shape
+        ra, rb, ca, cb = (0, H, 0, W) if region is None else (region[0].start, region[0].stop,
+                                                              region[1].start, region[1].stop)
+        _, _, r0, r1, c0, c1 = self._patch(cell)
+        return r1 <= ra or c1 <= ca or r0 >= rb or c0 >= cb
+
     def expected(self, cell: CellState | None, region: tuple[slice, slice] | None = None) -> np.ndarray:
         """Expected photo-electrons per pixel of the ROI, or of its ``region`` (rows, columns)."""
         H, W = self._bg.shape
@@ -232,8 +244,7 @@ class Renderer:
         E = self._bg[ra:rb, ca:cb].copy()
         if cell is None:
             return E
-        _, _, r0, r1, c0, c1 = self._patch(cell)
-        if r1 <= ra or c1 <= ca or r0 >= rb or c0 >= cb:      # the cell's light misses the region
+        if self.light_misses(cell, region):
             return E
         r0, c0, C = self.cell_map(cell)
         rr0, cc0 = max(r0, ra), max(c0, ca)
@@ -264,7 +275,7 @@ class Renderer:
         DN = np.rint(N / sn.gain + sn.offset)
         return np.clip(DN, 0, 2 ** sn.bits - 1).astype(np.uint16)
 
-    def draw_binned(self, E: np.ndarray, rng: np.random.Generator, b: int):
+    def draw_binned(self, E: np.ndarray | None, rng: np.random.Generator, b: int):
         """The electrons of a frame of expectation E summed over b x b bins, drawn without the
         pixels, and ``pixels()``, which gives the same frame's pixels (uint16 DN, as
         :meth:`digitise`).  Exact in distribution: a sum of independent Poisson counts is the
@@ -272,15 +283,16 @@ class Renderer:
         to E; the read noise of a bin is Normal(0, n sigma^2) over its n pixels, and given its
         sum S the pixels' are S/n + (w - mean w) with w iid Normal(0, sigma^2) (jointly iid
         Normal(0, sigma^2) again).  Bins at a side the ROI does not fill hold fewer pixels.
+        ``E = None``: the cell-free frame (``expected(None)``), whose bin sums are made once.
         Returns (bin sums (rows, cols), pixels)."""
-        H, W = E.shape
-        Hb, Wb = -(-H // b), -(-W // b)
-        Ep = np.zeros((Hb * b, Wb * b))
-        Ep[:H, :W] = np.clip(E, 0, None)
-        lam = Ep.reshape(Hb, b, Wb, b).sum(axis=(1, 3))
-        n = np.full((Hb, Wb), float(b * b))
-        n[-1] = b * (H - (Hb - 1) * b)
-        n[:, -1] *= (W - (Wb - 1) * b) / b
+        if E is None:
+            if self._binned_background is None or self._binned_background[0] != b:
+                self._binned_background = (b, _binned(self._bg, b))
+            Ep, lam, n = self._binned_background[1]
+        else:
+            Ep, lam, n = _binned(E, b)
+        H, W = self._bg.shape if E is None else E.shape
+        Hb, Wb = lam.shape
         counts = rng.poisson(lam)
         sigma = self.sensor.read_noise
         S = rng.normal(0.0, sigma * np.sqrt(n))
@@ -389,3 +401,19 @@ class CellProfile:
         view = np.lib.stride_tricks.as_strided(c, (*kernel.shape, nr, nc), (st0, st1, s * st0, s * st1),
                                                writeable=False)
         return np.tensordot(kernel, view, axes=2)
+
+
+def _binned(E: np.ndarray, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Ep, lam, n) of Renderer.draw_binned: E clipped at 0 and zero-padded to whole b x b bins,
+    its bin sums and the ROI pixels per bin (read-only: the background's are cached)."""
+    H, W = E.shape
+    Hb, Wb = -(-H // b), -(-W // b)
+    Ep = np.zeros((Hb * b, Wb * b))
+    Ep[:H, :W] = np.clip(E, 0, None)
+    lam = Ep.reshape(Hb, b, Wb, b).sum(axis=(1, 3))
+    n = np.full((Hb, Wb), float(b * b))
+    n[-1] = b * (H - (Hb - 1) * b)
+    n[:, -1] *= (W - (Wb - 1) * b) / b
+    for a in (Ep, lam, n):
+        a.flags.writeable = False
+    return Ep, lam, n
