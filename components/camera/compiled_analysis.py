@@ -84,18 +84,20 @@ static int reflect(int i, int n) {
   }
 }
 
-/* scipy.ndimage.correlate1d with symmetric weights w[0..2r] along rows (axis 0) or columns */
-static void correlate(const double *in, double *out, int H, int W, int axis, const double *w, int r) {
+/* scipy.ndimage.correlate1d with symmetric weights w[0..2r] along rows (axis 0) or columns;
+   buf: room for n + 2 r doubles (a line with its reflected ends, as scipy's line buffer) */
+static void correlate(const double *in, double *out, int H, int W, int axis, const double *w, int r, double *buf) {
   const double *fw = w + r;
   int n = axis == 0 ? H : W, m = axis == 0 ? W : H;
   int step = axis == 0 ? W : 1, stride = axis == 0 ? 1 : W;
   for (int l = 0; l < m; l++) {
     const double *line = in + l * stride;
     double *o = out + l * stride;
+    for (int i = -r; i < n + r; i++) buf[i + r] = line[reflect(i, n) * step];
+    const double *x = buf + r;
     for (int i = 0; i < n; i++) {
-      double acc = line[i * step] * fw[0];
-      for (int j = -r; j < 0; j++)
-        acc += (line[reflect(i + j, n) * step] + line[reflect(i - j, n) * step]) * fw[j];
+      double acc = x[i] * fw[0];
+      for (int j = -r; j < 0; j++) acc += (x[i + j] + x[i - j]) * fw[j];
       o[i * step] = acc;
     }
   }
@@ -272,8 +274,11 @@ int window_analysis(const double *g, int H, int W, const double *w, int r, doubl
   for (int i = 0; i < H; i += 2) for (int j = 0; j < W - 1; j++) { double d = g[i * W + j + 1] - g[i * W + j]; sum += d * d; }
   double sigma_n = sqrt(0.5 * sum / (hs * (W - 1)));
   /* 3. denoising */
-  correlate(g, tmp, H, W, 0, w, r);
-  correlate(tmp, den, H, W, 1, w, r);
+  double *line = malloc(sizeof(double) * ((H > W ? H : W) + 2 * r));
+  if (!line) goto done;
+  correlate(g, tmp, H, W, 0, w, r, line);
+  correlate(tmp, den, H, W, 1, w, r, line);
+  free(line);
   double sigma_d = sigma_n / (2 * sqrt(M_PI) * sigma_denoise);
   if (1e-3 > sigma_d) sigma_d = 1e-3;
   out[0] = med; out[1] = sigma_d;
