@@ -5,7 +5,9 @@ enhancement, im2bw, imfill, bwboundaries, ellipse fit); Halir & Flusser, "Numeri
 stable direct least squares fitting of ellipses", WSCG 1998; Fitzgibbon, Pilu & Fisher,
 IEEE PAMI 21 (1999); Otsu, IEEE SMC 9 (1979).
 
-Pipeline (:func:`analyse`), all vectorised numpy / scipy.ndimage / scikit-image:
+Pipeline (:func:`analyse`), vectorised numpy / scipy.ndimage / scikit-image; steps 2-6 and the
+fit of the contour method also in C (components.camera.compiled_analysis: one call per window,
+the same measurement to round-off, this Python path where no C compiler works):
 
 1. background subtraction, polarity: g = s (I - B), s = +1 fluorescent, -1 brightfield;
 2. noise estimate sigma_n^2 = <(g[i, j+1] - g[i, j])^2> / 2 (neighbour differences: blind
@@ -311,7 +313,8 @@ def analyse(frame: np.ndarray, background: np.ndarray | None = None, polarity: i
     the window's pixels, so the level differs slightly from the full frame's (far below the
     stated accuracy, tests/test_image_analysis.py).  ``complete`` (optional) is called before
     the full frame is analysed: a caller that made only the window's pixels (``analysis_window``)
-    makes the rest there.
+    makes the rest there.  ``compiled`` (default): the contour method's steps 2-6 and fit by the
+    compiled window analysis when a C compiler is available (compiled_analysis), else here.
     """
     frame = np.asarray(frame)
     if frame.ndim != 2 or min(frame.shape) < 8:
