@@ -364,7 +364,12 @@ class CellProfile:
         t = (np.arange(2 * K + s) - K - (s - 1) / 2) * h     # the box means of s samples land on nodes
         C = ellipse_stain(t[None, :], -t[:, None], cell.a, cell.b, cell.angle, h, r.scene.profile)
         B = blur(C, h, ob.psf_sigma, rho)
-        P = np.lib.stride_tricks.sliding_window_view(B, (s, s)).mean(axis=(2, 3))
+        # the s x s box means P[i, j] = mean B[i:i + s, j:j + s] by two running-sum passes
+        # (scipy's uniform_filter1d, its window [i, i + s - 1] at origin -(s // 2)): round-off of the
+        # direct mean, ~100x cheaper than averaging a sliding-window view (issue 14, s11c)
+        n = B.shape[0] - s + 1
+        P = ndimage.uniform_filter1d(ndimage.uniform_filter1d(B, s, axis=0, origin=-(s // 2)), s, axis=1,
+                                     origin=-(s // 2))[:n, :n]
         self.coef = ndimage.spline_filter(P, order=3, mode="mirror")
         self.s, self.h, self.K = s, h, K       # node k <-> offset (k - K) h (columns: +x, rows: -y)
 
