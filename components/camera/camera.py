@@ -64,7 +64,7 @@ import yaml
 from cosim.component import DiscreteComponent, ParameterError
 from cosim.variables import input, output, parameter
 
-from components.camera import noise_model
+from components.camera import compiled_analysis, noise_model
 from components.camera.image_analysis import Measurement, analyse, analysis_window
 from components.camera.optics import Objective
 from components.camera.render import CellState, Renderer, SceneParams, SensorParams
@@ -188,6 +188,7 @@ class Camera(DiscreteComponent):
             self.background = self.renderer.background_frame(self.rng, int(p.background_frames))
             self.renderer.cached_map = True     # the cell's image from its cached profile
             self.prescan = Prescan(self.renderer)
+            compiled_analysis.library()         # built or loaded at set-up, not in the first frame
         else:
             if p.shape_method != "contour" or p.sigma_denoise != 2.0:   # what the noise model was calibrated with
                 raise ParameterError("shape_method" if p.shape_method != "contour" else "sigma_denoise",
