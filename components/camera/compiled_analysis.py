@@ -320,7 +320,8 @@ int window_analysis(const double *g, int H, int W, const double *w, int r, doubl
   if (count[k] < min_area) { code = TOO_SMALL; goto done; }
   int rmin = H, rmax = -1, cmin = W, cmax = -1;
   for (int i = 0; i < H; i++) for (int j = 0; j < W; j++) if (label[i * W + j] == k) {
-    if (i < rmin) rmin = i; if (i > rmax) rmax = i; if (j < cmin) cmin = j; if (j > cmax) cmax = j;
+    rmin = i < rmin ? i : rmin; rmax = i > rmax ? i : rmax;
+    cmin = j < cmin ? j : cmin; cmax = j > cmax ? j : cmax;
   }
   if (rmin == 0 || cmin == 0 || rmax + 1 == H || cmax + 1 == W) { code = EDGE; goto done; }
   /* 4-connected holes filled: flood the complement from the box's border */
@@ -396,8 +397,8 @@ int window_analysis(const double *g, int H, int W, const double *w, int r, doubl
       edge_seg[e] = -2;
       double row = edge_pt[2 * e] + r0, col = edge_pt[2 * e + 1] + c0;
       pts[2 * npts] = col; pts[2 * npts + 1] = row; npts++;
-      if (row < rmin_p) rmin_p = row; if (row > rmax_p) rmax_p = row;
-      if (col < cmin_p) cmin_p = col; if (col > cmax_p) cmax_p = col;
+      rmin_p = row < rmin_p ? row : rmin_p; rmax_p = row > rmax_p ? row : rmax_p;
+      cmin_p = col < cmin_p ? col : cmin_p; cmax_p = col > cmax_p ? col : cmax_p;
     }
   }
   out[5] = npts;
