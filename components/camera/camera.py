@@ -65,6 +65,7 @@ from cosim.component import DiscreteComponent, ParameterError
 from cosim.variables import input, output, parameter
 
 from components.camera import noise_model
+from components.camera.centre_fit import CentreFitter
 from components.camera.image_analysis import Measurement, analyse, analysis_window
 from components.camera.optics import Objective
 from components.camera.render import CellState, Renderer, SceneParams, SensorParams
@@ -121,6 +122,8 @@ class Camera(DiscreteComponent):
                   "every frame", min=0.0, max=1.0),
         parameter("edge_level", "", 0.5, "contour level between background and plateau", min=0.01, max=0.99),
         parameter("shape_method", "", "contour", "contour | moments (image_analysis)", type="string"),
+        parameter("centre_method", "", "contour", "contour | fit: the centre outputs from the contour's "
+                  "ellipse or from the least-squares fit of the image model (centre_fit)", type="string"),
         parameter("sigma_denoise", "px", 2.0, "Gaussian denoising (anti-alias) before the contour", min=0.0, max=6.0),
         parameter("phi_cell", "1/(s*m^2)", 0.0, "fluorescent cell photon rate (0 = default)", min=0.0, max=1e24),
         parameter("gain_correction", "", 1.0, "1 = divide D by the contour's calibrated gain "
@@ -156,6 +159,8 @@ class Camera(DiscreteComponent):
             raise ParameterError("fidelity", p.fidelity, "must be 'render' or 'ideal'")
         if p.shape_method not in ("contour", "moments"):
             raise ParameterError("shape_method", p.shape_method, "must be 'contour' or 'moments'")
+        if p.centre_method not in ("contour", "fit"):
+            raise ParameterError("centre_method", p.centre_method, "must be 'contour' or 'fit'")
         if p.contrast not in ("fluorescent", "brightfield"):
             raise ParameterError("contrast", p.contrast, "must be 'fluorescent' or 'brightfield'")
         cat = load_catalogue()
@@ -188,7 +193,10 @@ class Camera(DiscreteComponent):
             self.background = self.renderer.background_frame(self.rng, int(p.background_frames))
             self.renderer.cached_map = True     # the cell's image from its cached profile
             self.prescan = Prescan(self.renderer)
+            self.centre_fitter = CentreFitter(self.renderer) if p.centre_method == "fit" else None
         else:
+            if p.centre_method != "contour":
+                raise ParameterError("centre_method", p.centre_method, "ideal mode is calibrated for the contour's centre")
             if p.shape_method != "contour" or p.sigma_denoise != 2.0:   # what the noise model was calibrated with
                 raise ParameterError("shape_method" if p.shape_method != "contour" else "sigma_denoise",
                                      p.shape_method if p.shape_method != "contour" else p.sigma_denoise,
@@ -284,7 +292,14 @@ class Camera(DiscreteComponent):
             self.kept.append((t_mid, frame, m))
         if not m.found:
             return None
-        xo, yo = r.to_object(m.x, m.y)
+        col, row = m.x, m.y
+        if self.centre_fitter is not None:
+            R = self.contour_gain.true_radius(math.sqrt(m.a * m.b) * r.p)
+            fit = self.centre_fitter.fit(frame, self.background, col, row, *noise_model.axes_for(m.D, R),
+                                         -m.angle)
+            if fit is not None:         # else the contour's centre (patch off the frame, fit left its basin)
+                col, row = fit.col, fit.row
+        xo, yo = r.to_object(col, row)
         return {"x_meas": float(xo), "y_meas": float(yo), "D_meas": m.D_x, "D_abs": m.D,
                 "a_meas": m.a * r.p, "b_meas": m.b * r.p, "angle_meas": _wrap(-m.angle)}
 

@@ -1,0 +1,208 @@
+"""The cell's centre by a weighted least-squares fit of the camera's own image model to the frame.
+
+Why: the contour centre (image_analysis: Gaussian denoising, half-level iso-contour, ellipse
+fit) uses only the boundary's position, after a filter that correlates the noise of ~60 pixels
+per boundary point.  At the 60 fps fluorescent hold (40x / 0.6, 2 ms, 5 um cell, 8-bit ADC at
+78 e-/DN) its per-frame centre noise is ~1.6x the Cramer-Rao bound of the image model
+(scenarios/results/measurement/s11e_centre_noise.md).  The fit below uses every pixel the cell
+lights with its own weight.
+
+Model (in DN, on the pixels of the cell's patch, Renderer._patch):
+
+    mu(x, y, A) = B + A w M(x, y),   M = C_px(x - x_c, y - y_c; a, b, angle, rho)
+
+with B the camera's background frame (mean of its cell-free frames), C_px the renderer's
+pixel-integrated, PSF-blurred stain (render.CellProfile: the same image formation that makes
+the frames, so the optics are taken as calibrated: PSF, pixel size, stain profile), w the
+flat field (fluorescent: the illumination I(r); brightfield: B - offset, the transmitted light
+the cell absorbs a fraction of) and A a free amplitude (the cell's brightness or absorption
+is not assumed known).  The shape (a, b, angle) and defocus are held at the values the caller
+passes (the contour's, radius gain-corrected): for a centro-symmetric shape a shape error
+moves the fitted centre only through the noise, not on average (tested at several radii and
+sub-pixel positions).  Motion blur is not modelled: the held cell moves < 0.2 px in an
+exposure, symmetric about the exposure midpoint, so it does not bias the centre.
+
+Estimator: Gauss-Newton on (A, A dx, A dy) with the model linearised at the current centre,
+derivatives by central differences of the profile (step 0.01 px; the profile is a cubic
+spline), weights 1 / var, var = (mu - offset) / g + sigma_read^2 / g^2 + 1/12 DN^2 (shot,
+read and quantisation noise of the pixel at the current model, Renderer.digitise): for
+Gaussian noise this is the maximum-likelihood estimate, whose covariance reaches the bound.
+From the contour's centre (already within ~0.1 px) the steps fall ~10x per iteration: 2-4
+iterations reach a step below 1e-3 px (0.6 nm, against ~25 nm of noise).
+
+The profile is cached here (not in the renderer, whose cache follows the true shape) and
+rebuilt when the passed shape moves its boundary by more than ``shape_tolerance`` px.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from components.camera.render import CellProfile, CellState, Renderer
+
+STEP_PX = 0.01          # finite-difference step of the centre derivatives (px)
+
+
+@dataclass
+class CentreFit:
+    """Result of :meth:`CentreFitter.fit` (pixel coordinates: col, row)."""
+
+    col: float
+    row: float
+    amplitude: float
+    iterations: int
+    converged: bool
+
+
+class CentreFitter:
+    """Weighted least-squares centre of the cell in frames of ``renderer`` (module docstring)."""
+
+    def __init__(self, renderer: Renderer, shape_tolerance: float = 0.05, max_iter: int = 6,
+                 tol_px: float = 1e-3):
+        self.r = renderer
+        self.shape_tolerance = shape_tolerance
+        self.max_iter = max_iter
+        self.tol_px = tol_px
+        self._profile: CellProfile | None = None
+        self.profiles_built = 0
+
+    def _profile_for(self, cell: CellState, rho: float) -> CellProfile:
+        prof = self._profile
+        if prof is None or prof.boundary_shift(cell, rho) > self.shape_tolerance * self.r.p:
+            prof = self._profile = CellProfile(self.r, cell, rho)
+            self.profiles_built += 1
+        return prof
+
+    def _map(self, prof, x, y, shape, bounds):
+        cell = CellState(x, y, shape[0], shape[1], shape[2], shape[3])
+        return prof.evaluate(self.r, cell, (0.0, 0.0), *bounds)
+
+    def fit(self, frame: np.ndarray, background: np.ndarray, col: float, row: float,
+            a: float, b: float, angle: float, z: float | None = None) -> CentreFit | None:
+        """Fit the centre starting at (col, row) px for a cell of semi-axes a >= b (m) at
+        ``angle`` (rad from +x, object frame) and depth z (None: in focus).  None when the
+        cell's patch leaves the frame or the profile's grid, or the fit is degenerate."""
+        r = self.r
+        zf = r.scene.z_focus if z is None else z
+        rho = r.objective.defocus_radius(zf - r.scene.z_focus)
+        x, y = (float(v) for v in r.to_object(col, row))
+        shape = (zf, a, b, angle)
+        prof = self._profile_for(CellState(x, y, zf, a, b, angle), rho)
+        H, W = frame.shape
+        _, _, r0, r1, c0, c1 = r._patch(CellState(x, y, zf, a, b, angle))
+        if r0 < 0 or c0 < 0 or r1 > H or c1 > W:
+            return None
+        bounds = (r0, r1, c0, c1)
+        d = np.asarray(frame[r0:r1, c0:c1], float)
+        B = np.asarray(background[r0:r1, c0:c1], float)
+        sn = r.sensor
+        if r.polarity > 0:
+            w = r._illum[r0:r1, c0:c1]
+        else:
+            w = np.maximum(B - sn.offset, 0.0)
+        g = sn.gain
+        h = STEP_PX * r.p
+        A, converged, it = math.nan, False, 0
+        for it in range(1, self.max_iter + 1):
+            maps = [self._map(prof, x + dx, y + dy, shape, bounds)
+                    for dx, dy in ((0, 0), (h, 0), (-h, 0), (0, h), (0, -h))]
+            if any(m is None for m in maps):
+                return None
+            M0 = w * maps[0]
+            Mx = w * (maps[1] - maps[2]) / (2 * h)
+            My = w * (maps[3] - maps[4]) / (2 * h)
+            if math.isnan(A):           # first pass: the amplitude of the start, for the weights
+                A = float(np.vdot(M0, d - B) / max(float(np.vdot(M0, M0)), 1e-300))
+            mu = B + A * M0
+            var = np.maximum(mu - sn.offset, 0.0) / g + (sn.read_noise / g) ** 2 + 1.0 / 12.0
+            J = np.stack([M0.ravel(), Mx.ravel(), My.ravel()], axis=1)
+            Jw = J / var.ravel()[:, None]
+            try:
+                sol = np.linalg.solve(J.T @ Jw, Jw.T @ (d - B).ravel())
+            except np.linalg.LinAlgError:
+                return None
+            A = float(sol[0])
+            if not abs(A) > 0:
+                return None
+            sx, sy = float(sol[1]) / A, float(sol[2]) / A
+            x, y = x + sx, y + sy
+            if math.hypot(sx, sy) > 2.0 * r.p:       # left the basin of the start: not trusted
+                return None
+            if math.hypot(sx, sy) < self.tol_px * r.p:
+                converged = True
+                break
+        c, rw = r.to_pixel(x, y)
+        return CentreFit(float(c), float(rw), A, it, converged)
+
+
+def pixel_fisher_information(E: np.ndarray, gain: float, read_noise: float, offset: float,
+                             bits: int | None) -> np.ndarray:
+    """Fisher information about its expected photo-electrons E of one pixel's recorded value,
+    per e-^2 (so that I_theta = sum I_E (dE/dtheta)^2).  The collected electrons
+    N = Poisson(E) + Normal(0, sigma_read) are taken as Normal(E, E + sigma_read^2) (E >~ 10 e-
+    here); with ``bits`` the value is the ADC's DN = clip(rint(N / g + offset), 0, 2^bits - 1)
+    (Renderer.to_dn), a discrete variable with P_k = Phi(z_k+) - Phi(z_k-), z = (g (k -+ 1/2 -
+    offset) - E) / s, and I_E = sum_k (dP_k / dE)^2 / P_k (the variance's dependence on E
+    included); without it, N itself: I_E = 1 / v + 1 / (2 v^2), v = E + sigma_read^2."""
+    from scipy.stats import norm
+
+    E = np.asarray(E, float)
+    v = E + read_noise ** 2
+    if bits is None:
+        return 1.0 / v + 0.5 / v ** 2
+    s = np.sqrt(v)
+    kmax = 2 ** bits - 1
+    centre = E / gain + offset
+    half = int(math.ceil(8.0 * float(s.max()) / gain)) + 1
+    ks = np.arange(-half, half + 1)[:, None] + np.rint(centre).ravel()[None, :]
+    ks = np.clip(ks, 0, kmax)
+    Ef, sf = E.ravel()[None, :], s.ravel()[None, :]
+
+    def z_and_slope(t):
+        z = (t - Ef) / sf
+        return z, -(1.0 + z / (2.0 * sf)) / sf
+
+    lo_t = np.where(ks <= 0, -np.inf, gain * (ks - 0.5 - offset))
+    hi_t = np.where(ks >= kmax, np.inf, gain * (ks + 0.5 - offset))
+    zl, dl = z_and_slope(lo_t)
+    zh, dh = z_and_slope(hi_t)
+    P = norm.cdf(zh) - norm.cdf(zl)
+    dP = (norm.pdf(np.where(np.isfinite(zh), zh, 0.0)) * np.where(np.isfinite(zh), dh, 0.0)
+          - norm.pdf(np.where(np.isfinite(zl), zl, 0.0)) * np.where(np.isfinite(zl), dl, 0.0))
+    # the clipped k rows repeat a value: count each (k, pixel) once
+    first = np.ones_like(ks, bool)
+    first[1:] = ks[1:] != ks[:-1]
+    info = np.where(first & (P > 1e-300), dP ** 2 / np.maximum(P, 1e-300), 0.0).sum(axis=0)
+    return info.reshape(E.shape)
+
+
+def centre_cramer_rao(renderer: Renderer, cell: CellState, adc: bool = True) -> dict:
+    """Cramer-Rao bound of the cell's centre (m) in one frame of ``renderer``: the inverse Fisher
+    information of (x, y, amplitude) from the expected photo-electrons E(x, y) of the window's
+    pixels (Renderer.expected: the cell at ``cell``, the background known), its derivatives by
+    central differences (0.01 px), and the pixels' information about E
+    (:func:`pixel_fisher_information`; ``adc`` False: shot and read noise only).  The amplitude
+    (the cell's brightness or absorption) is a nuisance parameter.  Returns sigma_x, sigma_y (m)
+    and their correlation."""
+    r = renderer
+    _, _, r0, r1, c0, c1 = r._patch(cell)
+    win = (slice(max(r0 - 2, 0), r1 + 2), slice(max(c0 - 2, 0), c1 + 2))
+    h = STEP_PX * r.p
+
+    def E_at(dx=0.0, dy=0.0):
+        return r.expected(CellState(cell.x + dx, cell.y + dy, cell.z, cell.a, cell.b, cell.angle,
+                                    cell.vx, cell.vy), win)
+
+    E0, Bg = E_at(), r.expected(None, win)
+    dEx = (E_at(h) - E_at(-h)) / (2 * h)
+    dEy = (E_at(0.0, h) - E_at(0.0, -h)) / (2 * h)
+    dEA = E0 - Bg                        # d E / d ln(amplitude)
+    sn = r.sensor
+    I_E = pixel_fisher_information(E0, sn.gain, sn.read_noise, sn.offset, sn.bits if adc else None)
+    J = np.stack([dEx.ravel(), dEy.ravel(), dEA.ravel()], axis=1)
+    F = J.T @ (J * I_E.ravel()[:, None])
+    C = np.linalg.inv(F)
+    sx, sy = math.sqrt(C[0, 0]), math.sqrt(C[1, 1])
+    return {"sigma_x": sx, "sigma_y": sy, "corr_xy": float(C[0, 1] / (sx * sy))}
