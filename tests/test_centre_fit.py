@@ -97,3 +97,27 @@ def test_a_bad_centre_method_and_the_fit_in_ideal_mode_are_refused():
         Camera("cam", centre_method="median")
     with pytest.raises(ParameterError):
         Camera("cam", fidelity="ideal", centre_method="fit")
+
+
+@pytest.mark.parametrize("da_px, db_px, angle", [(0.15, 0.15, 0.0), (0.15, -0.15, 0.5)])
+def test_a_model_shape_off_by_the_rebuild_tolerance_leaves_the_centre_unbiased(da_px, db_px, angle):
+    """The profile is rebuilt only when the mean shape moves by 0.15 px (centre_fit docstring): a
+    model 0.15 px too large, or 0.15 px too elongated at an angle, fitted to a round 5 um cell."""
+    r = make_renderer("zeiss_40x_0.6", "bench_60fps", "fluorescent", roi=(96, 96))
+    r.cached_map = True
+    rng = np.random.default_rng(5)
+    bg = r.background_frame(rng, 256)
+    fitter = CentreFitter(r, shape_weight=1.0)
+    R = 5e-6
+    pos = (4e-6 + 0.31 * r.p, -3e-6 - 0.22 * r.p)
+    cell = CellState(*pos, 0.0, R, R, 0.0)
+    col, row = r.to_pixel(*pos)
+    n, e = 80, []
+    for _ in range(n):
+        f = fitter.fit(r.render(cell, rng), bg, col + 0.05, row - 0.05, R + da_px * r.p, R + db_px * r.p, angle)
+        assert f is not None and f.converged
+        e.append(((f.col - col) * r.p, (f.row - row) * r.p))
+    e = np.array(e)
+    crb = centre_cramer_rao(r, cell)
+    assert np.all(np.abs(e.mean(axis=0)) < 4 * e.std(axis=0, ddof=1) / math.sqrt(n) + 1e-9)
+    assert np.all(e.std(axis=0, ddof=1) < 1.35 * np.array([crb["sigma_x"], crb["sigma_y"]]))

@@ -291,6 +291,8 @@ class Camera(DiscreteComponent):
         if self.p.keep_every and (self.frames_taken - 1) % int(self.p.keep_every) == 0:
             self.kept.append((t_mid, frame, m))
         if not m.found:
+            if self.centre_fitter is not None:
+                self.centre_fitter.reset()
             return None
         col, row = m.x, m.y
         if self.centre_fitter is not None:
