@@ -121,3 +121,21 @@ def test_a_model_shape_off_by_the_rebuild_tolerance_leaves_the_centre_unbiased(d
     crb = centre_cramer_rao(r, cell)
     assert np.all(np.abs(e.mean(axis=0)) < 4 * e.std(axis=0, ddof=1) / math.sqrt(n) + 1e-9)
     assert np.all(e.std(axis=0, ddof=1) < 1.35 * np.array([crb["sigma_x"], crb["sigma_y"]]))
+
+
+def test_the_fits_model_and_its_slopes_are_the_profiles_value_and_central_differences():
+    from components.camera.render import CellProfile
+    r = make_renderer("zeiss_40x_0.6", "bench_60fps", "fluorescent", roi=(96, 96))
+    cell = CellState(1.37e-6, -0.81e-6, 0.0, 5.3e-6, 4.6e-6, 0.4)
+    prof = CellProfile(r, cell, 0.0)
+    _, _, r0, r1, c0, c1 = r._patch(cell)
+    fitter = CentreFitter(r)
+    M, Mx, My = fitter._maps(prof, cell.x, cell.y, (r0, r1, c0, c1))
+    h = 1e-3 * r.p
+
+    def at(dx, dy):
+        return prof.evaluate(r, CellState(cell.x + dx, cell.y + dy, 0.0, cell.a, cell.b, cell.angle), (0.0, 0.0), r0, r1, c0, c1)
+    assert np.allclose(M, at(0.0, 0.0), atol=1e-12)
+    scale = np.abs(Mx).max()
+    assert np.allclose(Mx, (at(h, 0.0) - at(-h, 0.0)) / (2 * h), atol=1e-5 * scale)
+    assert np.allclose(My, (at(0.0, h) - at(0.0, -h)) / (2 * h), atol=1e-5 * scale)

@@ -23,8 +23,8 @@ sub-pixel positions).  Motion blur is not modelled: the held cell moves < 0.2 px
 exposure, symmetric about the exposure midpoint, so it does not bias the centre.
 
 Estimator: Gauss-Newton on (A, A dx, A dy) with the model linearised at the current centre,
-derivatives by central differences of the profile (step 0.01 px; the profile is a cubic
-spline), weights 1 / var, var = (mu - offset) / g + sigma_read^2 / g^2 + 1/12 DN^2 (shot,
+its derivatives those of the profile's cubic spline (exact for the spline; tested against central
+differences), weights 1 / var, var = (mu - offset) / g + sigma_read^2 / g^2 + 1/12 DN^2 (shot,
 read and quantisation noise of the pixel at the current model, Renderer.digitise): for
 Gaussian noise this is the maximum-likelihood estimate, whose covariance reaches the bound.
 From the contour's centre (already within ~0.1 px) the steps fall ~10x per iteration: 2-4
@@ -48,9 +48,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from components.camera.render import CellProfile, CellState, Renderer
+from components.camera.render import CellProfile, CellState, Renderer, _bspline_weights
 
-STEP_PX = 0.01          # finite-difference step of the centre derivatives (px)
+STEP_PX = 0.01          # finite-difference step of the bound's derivatives (px)
+
+
+def _bspline_slopes(f: float) -> np.ndarray:
+    """d/df of render._bspline_weights (cubic B-spline, coefficients i - 1 .. i + 2 at i + f)."""
+    g = 1.0 - f
+    return np.array([-0.5 * g * g, 1.5 * f * f - 2.0 * f, -1.5 * f * f + f + 0.5, 0.5 * f * f])
 
 
 @dataclass
@@ -98,9 +104,30 @@ class CentreFitter:
             self.profiles_built += 1
         return prof
 
-    def _map(self, prof, x, y, shape, bounds):
-        cell = CellState(x, y, shape[0], shape[1], shape[2], shape[3])
-        return prof.evaluate(self.r, cell, (0.0, 0.0), *bounds)
+    def _maps(self, prof: CellProfile, x: float, y: float, bounds):
+        """The profile's C_px and its derivatives by the cell centre's x and y (per m) on the
+        patch rows r0..r1-1, columns c0..c1-1, at rest: CellProfile.evaluate's cubic B-spline
+        with its weights and their derivatives in one pass over the coefficients (None if the
+        patch leaves the profile's grid)."""
+        r = self.r
+        r0, r1, c0, c1 = bounds
+        tw = -(r.yc[r0] - y) / prof.h + prof.K        # node coordinates of the first pixel centre
+        tu = (r.xc[c0] - x) / prof.h + prof.K          # (rows: offset -y, columns: offset +x)
+        iw, iu = math.floor(tw), math.floor(tu)
+        fw, fu = tw - iw, tu - iu
+        bw, bu = np.array(_bspline_weights(fw)), np.array(_bspline_weights(fu))
+        dbw, dbu = _bspline_slopes(fw), _bspline_slopes(fu)
+        # d tu / dx = -1 / h, d tw / dy = +1 / h
+        kernels = np.stack([np.outer(bw, bu), np.outer(bw, dbu) * (-1.0 / prof.h), np.outer(dbw, bu) / prof.h])
+        s, nr, nc = prof.s, r1 - r0, c1 - c0
+        w0, u0 = iw - 1, iu - 1
+        N0, N1 = prof.coef.shape
+        if w0 < 0 or u0 < 0 or w0 + 4 + s * (nr - 1) > N0 or u0 + 4 + s * (nc - 1) > N1:
+            return None
+        c = prof.coef[w0:, u0:]
+        st0, st1 = c.strides
+        view = np.lib.stride_tricks.as_strided(c, (4, 4, nr, nc), (st0, st1, s * st0, s * st1), writeable=False)
+        return np.tensordot(kernels, view, axes=2)
 
     def fit(self, frame: np.ndarray, background: np.ndarray, col: float, row: float,
             a: float, b: float, angle: float, z: float | None = None) -> CentreFit | None:
@@ -113,7 +140,6 @@ class CentreFitter:
         rho = r.objective.defocus_radius(zf - r.scene.z_focus)
         x, y = (float(v) for v in r.to_object(col, row))
         a, b, angle = self._mean_shape(a, b, angle)
-        shape = (zf, a, b, angle)
         prof = self._profile_for(CellState(x, y, zf, a, b, angle), rho)
         H, W = frame.shape
         _, _, r0, r1, c0, c1 = r._patch(CellState(x, y, zf, a, b, angle))
@@ -128,16 +154,12 @@ class CentreFitter:
         else:
             w = np.maximum(B - sn.offset, 0.0)
         g = sn.gain
-        h = STEP_PX * r.p
         A, converged, it = math.nan, False, 0
         for it in range(1, self.max_iter + 1):
-            maps = [self._map(prof, x + dx, y + dy, shape, bounds)
-                    for dx, dy in ((0, 0), (h, 0), (-h, 0), (0, h), (0, -h))]
-            if any(m is None for m in maps):
+            maps = self._maps(prof, x, y, bounds)
+            if maps is None:
                 return None
-            M0 = w * maps[0]
-            Mx = w * (maps[1] - maps[2]) / (2 * h)
-            My = w * (maps[3] - maps[4]) / (2 * h)
+            M0, Mx, My = w * maps[0], w * maps[1], w * maps[2]
             if math.isnan(A):           # first pass: the amplitude of the start, for the weights
                 A = float(np.vdot(M0, d - B) / max(float(np.vdot(M0, M0)), 1e-300))
             mu = B + A * M0
