@@ -3,7 +3,7 @@
 Reads scenarios/results/measurement/s11e_centre_noise.jsonl (s11e_centre_noise.py),
 scenarios/results/envelope/s11e_runs.jsonl (one_run.py records, collected from the run folders) and,
 for the trace panels, the run folders' results.h5 given on the command line: the 50.0 1/s 1.0 case
-(default cell, 16x brighter cell) and the 47.0 1/s 1.3 case (the same two).  Writes s11e_study.png
+(contour_50_10_s2, bright16_50_10_s5) and the 47.0 1/s 1.3 case (bright16_47_13_s2, short_47_13_s2).  Writes s11e_study.png
 beside this file.
 Usage (repository root): python scenarios/results/envelope/s11e_plot.py RUN_50_A RUN_50_B RUN_47_A RUN_47_B
 """
@@ -62,7 +62,7 @@ a.set_xlabel("true / model plant gain")
 a.set_title("50 1/s, 60 fps, scheduled law (o held: RMS; x lost: e at loss; s2 / s5 camera seed)")
 
 for a, dirs, title in ((ax[2], sys.argv[1:3], "50.0 1/s, 1.0 case: the mode grows in the hold with either cell (16x brighter: \"held\")"),
-                       (ax[3], sys.argv[3:5], "47.0 1/s, 1.3 case: the ~25 Hz mode grows on the climb with either cell")):
+                       (ax[3], sys.argv[3:5], "47.0 1/s, 1.3 case: 2 ms (lost) vs 0.125 ms, same photons (held)")):
     for d in dirs:
         lab = Path(d).name
         F = load_results(Path(d) / "results.h5").frame
