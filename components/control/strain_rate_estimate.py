@@ -46,7 +46,9 @@ Two models, both "the commanded flows through the commissioned device":
 
   exactly over each frame under the held flows (zero-order hold: X(t + dt) = X_c + Phi (X -
   X_c) + P B_q (q - q_c) + P f_c, Phi = exp(J dt), P = int_0^dt exp(J s) ds, one augmented
-  matrix exponential per frame length, cached).  One Jacobian J, B_q, c_X, c_q (central
+  matrix exponential per frame length, cached; the step and the output together are one
+  (n + 1)-square matrix per frame length, flows and centre acting on (X - X_c, 1), so a frame
+  is one matrix-vector product).  One Jacobian J, B_q, c_X, c_q (central
   differences at the start state) serves the whole run; the centre moves (one evaluation of
   the nonlinear forms) when a gap has moved RECENTRE_GAP = 0.2 um or e by 10 % since the last
   centre, and at least once a second.  So the model's error is the Taylor remainder inside that region plus J's mismatch
@@ -64,6 +66,8 @@ the commissioned chip parameters are model error.  The estimate is checked again
 device's true strain rate in the tests (a held full-device run), never fed from it.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -154,6 +158,7 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
     RECENTRE_RATIO = 1.1                      # e ratio that re-centres it ...
     E_FLOOR = 1.0                             # [1/s] ... counted from this floor (the start is at rest)
     RECENTRE_AGE = 1.0                        # [s] and at least this often (a hold's steady state exact)
+    _log_ratio = math.log(RECENTRE_RATIO)
 
     def __init__(self, chip_parameters: dict, valve_parameters: dict, bias_command: float, start_gap: float):
         from components.fluidics.chip import ChipNetwork
@@ -172,7 +177,8 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         self.q = np.zeros(2)
         self.start_gap = float(start_gap)
         self.value = 0.0
-        self._X = None
+        self._c = None              # the centre (set at the first advance)
+        self._D = None              # (X - X_c, 1): the state's deviation from the centre, augmented
         self.recentred = 0
 
     def _evaluate(self, X: np.ndarray) -> tuple[np.ndarray, float]:
@@ -185,7 +191,7 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         """J = df/dX, B_q = df/dq and the output rows de/dX, de/dq at the start (central differences)."""
         from components.valve.plant_response import central_difference, state_scale
 
-        asm, X = self.asm, self._X
+        asm, X = self.asm, self._state()
         n = len(X)
         JE = central_difference(lambda X: np.append(*self._evaluate(X)), X, 1e-4 * np.maximum(np.abs(X), state_scale(asm)))
         self._J, self._row = JE[:n], JE[n]
@@ -200,18 +206,40 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         asm.q = q0
         self._steps = {}
 
-    def _recentre(self) -> None:
+    def _state(self) -> np.ndarray:
+        """X now: the centre plus the deviation."""
+        return self._c["X"] + self._D[:-1]
+
+    def _recentre(self, X: np.ndarray) -> None:
+        """The affine model's centre at X (the state now) under the flows commanded now."""
         self.asm.q = (float(self.q[0]), float(self.q[1]))
-        f, e = self._evaluate(self._X)
-        self._c = dict(t=self.t, X=self._X.copy(), q=self.q.copy(), f=f, e=e, drive={})
+        f, e = self._evaluate(X)
+        self._c = dict(t=self.t, X=X.copy(), q=self.q.copy(), f=f, e=e, drive={},
+                       tips=[float(X[i]) for i in self._x])
+        self._D = np.zeros(len(X) + 1)
+        self._D[-1] = 1.0
         self.recentred += 1
+
+    def _frame_matrix(self, dt: float) -> np.ndarray:
+        """M with (X(t + dt) - X_c, e(t + dt)) = M (X(t) - X_c, 1) under the held flows q: the
+        rows [Phi, Gamma_q dq + P f_c] and [c_X Phi, e_c + c_q dq + c_X (Gamma_q dq + P f_c)]
+        (dq = q - q_c), one matrix-vector product per frame."""
+        c = self._c
+        Phi, Gq, P = self._step(dt)
+        dq = self.q - c["q"]
+        drive = Gq @ dq + P @ c["f"]
+        n = len(drive)
+        M = np.empty((n + 1, n + 1))
+        M[:n, :n], M[:n, n] = Phi, drive
+        M[n, :n], M[n, n] = self._row @ Phi, c["e"] + self._cq @ dq + self._row @ drive
+        return M
 
     def _step(self, dt: float) -> tuple:
         """(Phi, Gamma_q, P) = (exp(J dt), P B_q, int_0^dt exp(J s) ds) (augmented exponential), cached."""
         from scipy.linalg import expm
 
         if dt not in self._steps:
-            n = len(self._X)
+            n = len(self._J)
             M = np.zeros((2 * n, 2 * n))
             M[:n, :n], M[:n, n:] = self._J * dt, np.eye(n) * dt
             E = expm(M)
@@ -222,38 +250,39 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
     def gap(self) -> float:
         """The model valves' mean gap now [m] (``start_gap`` before the first step): the plant
         gain follows it (components.control.design_plant.gain_schedule)."""
-        if self._X is None:
+        if self._c is None:
             return self.start_gap
-        return float(np.mean(self.asm.chip_inputs(self.asm.unpack(self._X)[1])[2:4]))
+        tips = self._c["tips"]
+        return 0.5 * sum(v._gaps(x + d)[0] for v, x, d in zip(self.asm.valves, tips, self._D[self._x].tolist()))
 
     def advance(self, t: float) -> float:
         """Integrate the model to ``t`` under the flows commanded since the last call."""
         from components.valve.plant_response import operating_point
 
-        if self._X is None:     # as the device starts: the chip at rest, both valves at rest at start_gap
+        if self._c is None:     # as the device starts: the chip at rest, both valves at rest at start_gap
             asm = self.asm
             asm.q = (float(self.q[0]), float(self.q[1]))
-            self._X = operating_point(asm)                        # the coil currents at the bias
-            self._X[:asm.nc] = 0.0
+            X = operating_point(asm)                        # the coil currents at the bias
+            X[:asm.nc] = 0.0
             for k in range(2):
-                self._X[asm.nc + k * asm.nv + 1:asm.nc + k * asm.nv + 3] = (asm.valves[k].p.gap_open - self.start_gap, 0.0)
+                X[asm.nc + k * asm.nv + 1:asm.nc + k * asm.nv + 3] = (asm.valves[k].p.gap_open - self.start_gap, 0.0)
+            self._recentre(X)
             self._linearise()
-            self._recentre()
             self.value = self._c["e"]
         if t > self.t:
-            c = self._c
-            if (t - c["t"] > self.RECENTRE_AGE or np.abs(self._X[self._x] - c["X"][self._x]).max() > self.RECENTRE_GAP
-                    or abs(np.log(max(self.value, self.E_FLOOR) / max(c["e"], self.E_FLOOR))) > np.log(self.RECENTRE_RATIO)):
-                self._recentre()
+            c, D = self._c, self._D
+            if (t - c["t"] > self.RECENTRE_AGE or max(abs(D[i]) for i in self._x) > self.RECENTRE_GAP
+                    or abs(math.log(max(self.value, self.E_FLOOR) / max(c["e"], self.E_FLOOR))) > self._log_ratio):
+                self._recentre(self._state())
                 c = self._c
             dt = round(t - self.t, 12)
             key = (dt, float(self.q[0]), float(self.q[1]))
-            if key not in c["drive"]:              # the held flows' and the centre's drift's part of the step
-                Phi, Gq, P = self._step(dt)
-                dq = self.q - c["q"]
-                c["drive"][key] = (Phi, Gq @ dq + P @ c["f"], c["e"] + self._cq @ dq)
-            Phi, drive, e0 = c["drive"][key]
-            self._X = c["X"] + Phi @ (self._X - c["X"]) + drive
+            M = c["drive"].get(key)
+            if M is None:              # the held flows' and the centre's drift's part of the step
+                M = c["drive"][key] = self._frame_matrix(dt)
+            D = M @ self._D
+            self.value = float(D[-1])
+            D[-1] = 1.0
+            self._D = D
             self.t = t
-            self.value = float(e0 + self._row @ (self._X - c["X"]))
         return self.value
