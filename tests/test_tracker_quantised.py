@@ -43,6 +43,7 @@ def test_a_grid_point_is_built_once_and_its_discretisation_reused():
         return plain_x_model(e, 1e-12, 1e-11)
 
     tr = SaddleTracker(x_model=x_model)
+    tr.NODE_STEP = 1                                  # every grid point a node: built exactly
     T, e = 1 / 60, 20.0
     tr.step(0.0, True, 0.1e-6, 0.0, e)
     for k in range(1, 30):

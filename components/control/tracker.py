@@ -24,6 +24,16 @@ pumps' +-0.35 % and the chip model's parameters, components.control.strain_rate_
 over one frame it moves the predicted position by at most 5e-4 e T exp(e T) |x - xs| (1.1e-4 um
 at e T = 0.6 and 0.2 um from the stagnation point).
 
+Interpolated between nodes.  Only every ``NODE_STEP`` = 8th grid point (a node, 0.8 % apart in
+e) is discretised exactly; a grid point between two nodes takes their models' Phi, Gam and Qd
+interpolated linearly in ln e (:class:`InterpolatedModel`): the main job's e walks through ~350
+grid points, one new point every other frame.  The remainder is w (1 - w) / 2 h^2 |d^2 D /
+d(ln e)^2| (h = 8e-3) for D = Phi, Gam, Qd, ~1e-5 of D at e T = 1: the tests bound it by a tenth
+of what the quantisation itself moves D (half a grid step), over e = 0.5 .. 200 1/s.  An interval
+whose continuous model (A, B, Qc) is not linear in ln e at its midpoint to within that same half
+step (or 1e-4 of it) is built exactly point by point: a jump (the scheduled law's q_bias at its
+switch, a schedule's branch) or a sharp kink (a gain schedule's row) falls there.
+
 Association and track management
 --------------------------------
 * gate: a measurement is associated with the track if its squared Mahalanobis distance
@@ -73,7 +83,7 @@ class LossReason(IntEnum):
 
 class DiscreteModel:
     """A continuous LTI model (A, B, Qc) with its eigenbasis and its discretisations per
-    interval, filled in by :class:`LinearKalman` on first use."""
+    interval (computed on first use; the formulas are in :class:`LinearKalman`'s docstring)."""
 
     def __init__(self, A, B, Qc):
         self.A = np.asarray(A, float)
@@ -84,6 +94,165 @@ class DiscreteModel:
         self.block = None            # (a, s, tail, B_0, W^-1_0, Qc, V^-1 Qc_2 V^-H) of a block-triangular A
         self.transition: dict = {}   # round(dt, 12) -> (Phi, Gam's first column, Gam) as Python floats
         self.noise: dict = {}        # round(dt, 12) -> Qd as Python floats
+
+    MODAL_COND_MAX = 1e6
+
+    def _modal_basis(self):
+        """(l, W, W^-1 B, W^-1 Qc W^-H, W^-1) of A as Python lists of complex, or False when W
+        is ill-conditioned.  A block-triangular A also keeps (a, s, tail) in ``block``."""
+        m = self
+        if m.modal is None:
+            B, Qc = self.B.tolist(), self.Qc.tolist()
+            basis = _block_triangular_basis(self.A.tolist(), B)
+            if basis is None:
+                lam, W = np.linalg.eig(self.A)
+                if np.all(np.isfinite(W)):
+                    try:
+                        basis = (lam.astype(complex).tolist(), W.astype(complex).tolist(),
+                                 np.linalg.inv(W).astype(complex).tolist())
+                    except np.linalg.LinAlgError:
+                        pass
+            if basis is None or not _cond_1(basis[1], basis[2]) <= self.MODAL_COND_MAX:
+                m.modal = False
+            else:
+                lam, W, Wi = basis[:3]
+                if len(basis) > 3:          # block-triangular: the tail's parts are shared
+                    Vi = basis[4].Vi
+                    ViQ = [[_dot(row, col) for col in zip(*[r[1:] for r in Qc[1:]])] for row in Vi]
+                    Qm2 = [[_dot(row, [v.conjugate() for v in other]) for other in Vi] for row in ViQ]
+                    m.block = (lam[0].real, basis[3], basis[4], B[0], Wi[0], Qc, Qm2)
+                    m.modal = (lam, W, None, None, Wi)
+                else:
+                    WiB = [[_dot(row, col) for col in zip(*B)] for row in Wi]
+                    WiQ = [[_dot(row, col) for col in zip(*Qc)] for row in Wi]
+                    Qm = [[_dot(row, [v.conjugate() for v in other]) for other in Wi] for row in WiQ]
+                    m.modal = (lam, W, WiB, Qm, Wi)
+        return m.modal
+
+    @staticmethod
+    def _cached(cache, dt, compute):
+        """compute(dt) memoised in the model's cache on dt to 1e-12 s (at most 65 entries)."""
+        key = round(dt, 12)
+        hit = cache.get(key)
+        if hit is None:
+            hit = compute(dt)
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = hit
+        return hit
+
+    def _transition(self, dt):
+        """(Phi's rows, Gam's first column, Gam's rows) over dt as Python floats, cached per model."""
+        return self._cached(self.transition, dt, self._transition_now)
+
+    def _transition_now(self, dt):
+        basis = self._modal_basis()
+        if not basis:
+            Phi, Gam = zoh(self.A, self.B, dt)
+            return Phi.tolist(), Gam[:, 0].tolist(), Gam.tolist()
+        if self.block is not None:
+            Phi, Gam = self._block_transition(dt)
+        else:
+            lam, W, WiB, _, Wi = basis
+            ex = [cmath.exp(l * dt) for l in lam]
+            ph = [_phi1(l, dt) for l in lam]
+            Wex = [[w * e for w, e in zip(row, ex)] for row in W]
+            Phi = [[_dot(row, col).real for col in zip(*Wi)] for row in Wex]
+            PB = [[p * v for v in row] for p, row in zip(ph, WiB)]
+            Gam = [[_dot(row, col).real for col in zip(*PB)] for row in W]
+        return Phi, [row[0] for row in Gam], Gam
+
+    def _block_transition(self, dt):
+        """(Phi, Gam) of a block-triangular model: the tail's rows shared (:class:`_Tail`), the
+        first row Phi_00 = exp(a dt), Phi_0k = sum_j s_j (exp(l_j dt) - exp(a dt)) (V^-1)_jk,
+        Gam_0 = phi(a) B_0 + sum_j s_j (phi(l_j) - phi(a)) (V^-1 B_2)_j, phi(l) = expm1(l dt) / l."""
+        a, s, tail, B0 = self.block[:4]
+        Phi2, Gam2, ex2, ph2 = tail.transition(dt)
+        ea, pa = math.exp(a * dt), _phi1(a, dt)
+        d = [sj * (e - ea) for sj, e in zip(s, ex2)]
+        g = [sj * (f - pa) for sj, f in zip(s, ph2)]
+        Phi = [[ea] + [_dot(d, col).real for col in zip(*tail.Vi)]] + [[0.0] + row for row in Phi2]
+        Gam = [[(pa * b0 + _dot(g, col)).real for b0, col in zip(B0, zip(*tail.ViB))]] + Gam2
+        return Phi, Gam
+
+    def _noise(self, dt):
+        """Qd's rows over dt as Python floats, cached per model."""
+        return self._cached(self.noise, dt, self._noise_now)
+
+    def _noise_now(self, dt):
+        basis = self._modal_basis()
+        if not basis:
+            return van_loan(self.A, self.Qc, dt)[1].tolist()
+        if self.block is not None:
+            return self._block_noise(dt)
+        lam, W, _, Qm, _ = basis
+        lc = [l.conjugate() for l in lam]
+        F = [[q * _phi1(l + c, dt) for q, c in zip(row, lc)] for l, row in zip(lam, Qm)]
+        WH = [[v.conjugate() for v in row] for row in W]                 # rows of conj(W)
+        Tm = [[_dot(row, w) for w in WH] for row in F]                    # F W^H
+        Q = [[_dot(row, col).real for col in zip(*Tm)] for row in W]      # W F W^H
+        n = len(Q)
+        return [[0.5 * (Q[j][k] + Q[k][j]) for k in range(n)] for j in range(n)]
+
+    def _block_noise(self, dt):
+        """Qd of a block-triangular model: the lower block from the tail's basis (:class:`_Tail`)
+        and the first row of W F W^H, F_mp = (W^-1 Qc W^-H)_mp phi(l_m + conj l_p), from W's first row (1, s)
+        and W^-1's (Qd_0k = Qd_k0: the real part of a Hermitian matrix's row)."""
+        a, s, tail, _, Wi0, Qc, Qm2 = self.block
+        F2, Q2 = tail.noise(Qm2, dt)
+        q = [_dot(Wi0, col) for col in zip(*Qc)]                                # (W^-1 Qc)_0
+        m00 = _dot(q, [v.conjugate() for v in Wi0])
+        m0 = [_dot(q[1:], [v.conjugate() for v in row]) for row in tail.Vi]      # Qm_0j = conj Qm_j0
+        F00 = m00 * _phi1(2.0 * a, dt)
+        F0 = [mj * _phi1(a + l.conjugate(), dt) for mj, l in zip(m0, tail.lam)]
+        Fc = [mj.conjugate() * _phi1(l + a, dt) for mj, l in zip(m0, tail.lam)]
+        r0 = F00 + _dot(s, Fc)                                                  # (W_0 F)_0
+        rt = [f + _dot(s, col) for f, col in zip(F0, zip(*F2))]                 # (W_0 F)_j
+        q00 = (r0 + _dot(rt, [v.conjugate() for v in s])).real
+        q0 = [_dot(rt, [v.conjugate() for v in row]).real for row in tail.V]
+        return [[q00] + q0] + [[qk] + row for qk, row in zip(q0, Q2)]
+
+
+class InterpolatedModel(DiscreteModel):
+    """The model at a grid point between two exact ones (``lo`` at ln e_lo, ``hi`` at ln e_hi,
+    ln e = (1 - w) ln e_lo + w ln e_hi), interpolated linearly in ln e: (A, B, Qc) = (1 - w) lo's
+    + w hi's, and its discretisations the same combination of the nodes', Phi = (1 - w) Phi_lo +
+    w Phi_hi, Gam and Qd alike (Qd stays symmetric and positive semi-definite: a convex
+    combination).  Used only where the continuous models are linear in ln e between the nodes
+    (SaddleTracker._interval); the error is then the interpolation remainder, w (1 - w) / 2
+    h^2 |d^2 Phi / d(ln e)^2| with h = ln(e_hi / e_lo) (module docstring)."""
+
+    def __init__(self, lo: DiscreteModel, hi: DiscreteModel, w: float):
+        super().__init__(*(a + w * (b - a) for a, b in ((lo.A, hi.A), (lo.B, hi.B), (lo.Qc, hi.Qc))))
+        self.nodes = (lo, hi, w)
+
+    def _transition_now(self, dt):
+        lo, hi, w = self.nodes
+        (P0, g0, G0), (P1, g1, G1) = lo._transition(dt), hi._transition(dt)
+        return _lerp_rows(P0, P1, w), _lerp(g0, g1, w), _lerp_rows(G0, G1, w)
+
+    def _noise_now(self, dt):
+        lo, hi, w = self.nodes
+        return _lerp_rows(lo._noise(dt), hi._noise(dt), w)
+
+
+def _lerp(a: list, b: list, w: float) -> list:
+    """(1 - w) a + w b of two lists of floats."""
+    return [x + w * (y - x) for x, y in zip(a, b)]
+
+
+def _lerp_rows(a: list, b: list, w: float) -> list:
+    return [_lerp(ra, rb, w) for ra, rb in zip(a, b)]
+
+
+def _linear_between(M, M_lo, M_hi, w: float, tol: float, n_step: int) -> bool:
+    """Is M (the grid point's) within max(tol max|M|, |M_hi - M_lo| / (2 n_step)) of (1 - w) M_lo
+    + w M_hi elementwise?  The second bound is half a grid step of the nodes' mean slope: what
+    quantising e to the grid already moves M by, so interpolating at most doubles that; a jump
+    between the nodes (the scheduled law's switch of q_bias, a schedule's branch) fails it."""
+    M = np.asarray(M, float)
+    return bool((np.abs(M_lo + w * (M_hi - M_lo) - M)
+                 <= np.maximum(tol * np.abs(M).max(), np.abs(M_hi - M_lo) / (2 * n_step))).all())
 
 
 class _Tail:
@@ -217,8 +386,6 @@ class LinearKalman:
     arithmetic as the matrix products up to the order of the additions (round-off).
     """
 
-    MODAL_COND_MAX = 1e6
-
     def __init__(self, A, B, Qc, H, R, x0, P0):
         self.use_model(DiscreteModel(A, B, Qc))
         self.H = np.atleast_2d(np.asarray(H, float))
@@ -262,124 +429,13 @@ class LinearKalman:
         self.A, self.B, self.Qc = model.A, model.B, model.Qc
 
     def _modal_basis(self):
-        """(l, W, W^-1 B, W^-1 Qc W^-H, W^-1) of A as Python lists of complex, or False when W
-        is ill-conditioned.  A block-triangular A also keeps (a, s, tail) in ``model.block``."""
-        m = self.model
-        if m.modal is None:
-            B, Qc = self.B.tolist(), self.Qc.tolist()
-            basis = _block_triangular_basis(self.A.tolist(), B)
-            if basis is None:
-                lam, W = np.linalg.eig(self.A)
-                if np.all(np.isfinite(W)):
-                    try:
-                        basis = (lam.astype(complex).tolist(), W.astype(complex).tolist(),
-                                 np.linalg.inv(W).astype(complex).tolist())
-                    except np.linalg.LinAlgError:
-                        pass
-            if basis is None or not _cond_1(basis[1], basis[2]) <= self.MODAL_COND_MAX:
-                m.modal = False
-            else:
-                lam, W, Wi = basis[:3]
-                if len(basis) > 3:          # block-triangular: the tail's parts are shared
-                    Vi = basis[4].Vi
-                    ViQ = [[_dot(row, col) for col in zip(*[r[1:] for r in Qc[1:]])] for row in Vi]
-                    Qm2 = [[_dot(row, [v.conjugate() for v in other]) for other in Vi] for row in ViQ]
-                    m.block = (lam[0].real, basis[3], basis[4], B[0], Wi[0], Qc, Qm2)
-                    m.modal = (lam, W, None, None, Wi)
-                else:
-                    WiB = [[_dot(row, col) for col in zip(*B)] for row in Wi]
-                    WiQ = [[_dot(row, col) for col in zip(*Qc)] for row in Wi]
-                    Qm = [[_dot(row, [v.conjugate() for v in other]) for other in Wi] for row in WiQ]
-                    m.modal = (lam, W, WiB, Qm, Wi)
-        return m.modal
-
-    @staticmethod
-    def _cached(cache, dt, compute):
-        """compute(dt) memoised in the model's cache on dt to 1e-12 s (at most 65 entries)."""
-        key = round(dt, 12)
-        hit = cache.get(key)
-        if hit is None:
-            hit = compute(dt)
-            if len(cache) > 64:
-                cache.clear()
-            cache[key] = hit
-        return hit
-
-    def _transition(self, dt):
-        """(Phi's rows, Gam's first column, Gam's rows) over dt as Python floats, cached per model."""
-        return self._cached(self.model.transition, dt, self._transition_now)
-
-    def _transition_now(self, dt):
-        basis = self._modal_basis()
-        if not basis:
-            Phi, Gam = zoh(self.A, self.B, dt)
-            return Phi.tolist(), Gam[:, 0].tolist(), Gam.tolist()
-        if self.model.block is not None:
-            Phi, Gam = self._block_transition(dt)
-        else:
-            lam, W, WiB, _, Wi = basis
-            ex = [cmath.exp(l * dt) for l in lam]
-            ph = [_phi1(l, dt) for l in lam]
-            Wex = [[w * e for w, e in zip(row, ex)] for row in W]
-            Phi = [[_dot(row, col).real for col in zip(*Wi)] for row in Wex]
-            PB = [[p * v for v in row] for p, row in zip(ph, WiB)]
-            Gam = [[_dot(row, col).real for col in zip(*PB)] for row in W]
-        return Phi, [row[0] for row in Gam], Gam
-
-    def _block_transition(self, dt):
-        """(Phi, Gam) of a block-triangular model: the tail's rows shared (:class:`_Tail`), the
-        first row Phi_00 = exp(a dt), Phi_0k = sum_j s_j (exp(l_j dt) - exp(a dt)) (V^-1)_jk,
-        Gam_0 = phi(a) B_0 + sum_j s_j (phi(l_j) - phi(a)) (V^-1 B_2)_j, phi(l) = expm1(l dt) / l."""
-        a, s, tail, B0 = self.model.block[:4]
-        Phi2, Gam2, ex2, ph2 = tail.transition(dt)
-        ea, pa = math.exp(a * dt), _phi1(a, dt)
-        d = [sj * (e - ea) for sj, e in zip(s, ex2)]
-        g = [sj * (f - pa) for sj, f in zip(s, ph2)]
-        Phi = [[ea] + [_dot(d, col).real for col in zip(*tail.Vi)]] + [[0.0] + row for row in Phi2]
-        Gam = [[(pa * b0 + _dot(g, col)).real for b0, col in zip(B0, zip(*tail.ViB))]] + Gam2
-        return Phi, Gam
-
-    def _noise(self, dt):
-        """Qd's rows over dt as Python floats, cached per model."""
-        return self._cached(self.model.noise, dt, self._noise_now)
-
-    def _noise_now(self, dt):
-        basis = self._modal_basis()
-        if not basis:
-            return van_loan(self.A, self.Qc, dt)[1].tolist()
-        if self.model.block is not None:
-            return self._block_noise(dt)
-        lam, W, _, Qm, _ = basis
-        lc = [l.conjugate() for l in lam]
-        F = [[q * _phi1(l + c, dt) for q, c in zip(row, lc)] for l, row in zip(lam, Qm)]
-        WH = [[v.conjugate() for v in row] for row in W]                 # rows of conj(W)
-        Tm = [[_dot(row, w) for w in WH] for row in F]                    # F W^H
-        Q = [[_dot(row, col).real for col in zip(*Tm)] for row in W]      # W F W^H
-        n = len(Q)
-        return [[0.5 * (Q[j][k] + Q[k][j]) for k in range(n)] for j in range(n)]
-
-    def _block_noise(self, dt):
-        """Qd of a block-triangular model: the lower block from the tail's basis (:class:`_Tail`)
-        and the first row of W F W^H, F_mp = (W^-1 Qc W^-H)_mp phi(l_m + conj l_p), from W's first row (1, s)
-        and W^-1's (Qd_0k = Qd_k0: the real part of a Hermitian matrix's row)."""
-        a, s, tail, _, Wi0, Qc, Qm2 = self.model.block
-        F2, Q2 = tail.noise(Qm2, dt)
-        q = [_dot(Wi0, col) for col in zip(*Qc)]                                # (W^-1 Qc)_0
-        m00 = _dot(q, [v.conjugate() for v in Wi0])
-        m0 = [_dot(q[1:], [v.conjugate() for v in row]) for row in tail.Vi]      # Qm_0j = conj Qm_j0
-        F00 = m00 * _phi1(2.0 * a, dt)
-        F0 = [mj * _phi1(a + l.conjugate(), dt) for mj, l in zip(m0, tail.lam)]
-        Fc = [mj.conjugate() * _phi1(l + a, dt) for mj, l in zip(m0, tail.lam)]
-        r0 = F00 + _dot(s, Fc)                                                  # (W_0 F)_0
-        rt = [f + _dot(s, col) for f, col in zip(F0, zip(*F2))]                 # (W_0 F)_j
-        q00 = (r0 + _dot(rt, [v.conjugate() for v in s])).real
-        q0 = [_dot(rt, [v.conjugate() for v in row]).real for row in tail.V]
-        return [[q00] + q0] + [[qk] + row for qk, row in zip(q0, Q2)]
+        """The model's eigenbasis (:meth:`DiscreteModel._modal_basis`)."""
+        return self.model._modal_basis()
 
     def _disc(self, dt):
         """(Phi, Qd, Gam) over dt as arrays."""
-        Phi, _, Gam = self._transition(dt)
-        return np.array(Phi), np.array(self._noise(dt)), np.array(Gam)
+        Phi, _, Gam = self.model._transition(dt)
+        return np.array(Phi), np.array(self.model._noise(dt)), np.array(Gam)
 
     def propagate(self, x, segments) -> np.ndarray:
         """x after the held-input segments [(duration, u), ...] of dx/dt = A x + B u (exact,
@@ -387,7 +443,7 @@ class LinearKalman:
         x = [float(v) for v in x]
         for dur, u in segments:
             if dur > 0.0:
-                Phi, gam, _ = self._transition(dur)
+                Phi, gam, _ = self.model._transition(dur)
                 x = [_dot(row, x) + g * u for row, g in zip(Phi, gam)]
         return np.array(x)
 
@@ -396,7 +452,7 @@ class LinearKalman:
             return
         if self._i is not None and self.model.B.shape[1] == 1:
             return self._predict_scalar(dt, segments)
-        Phi = np.array(self._transition(dt)[0])
+        Phi = np.array(self.model._transition(dt)[0])
         x_new = Phi @ self.x
         if segments and self.model.driven:
             t_left = dt
@@ -404,16 +460,16 @@ class LinearKalman:
                 if dur <= 0.0:
                     continue
                 t_left -= dur
-                Gam = np.array(self._transition(dur)[2])
-                Phi_rest = np.array(self._transition(t_left)[0]) if t_left > 1e-15 else self._eye
+                Gam = np.array(self.model._transition(dur)[2])
+                Phi_rest = np.array(self.model._transition(t_left)[0]) if t_left > 1e-15 else self._eye
                 x_new = x_new + Phi_rest @ (Gam @ np.atleast_1d(u))
         self.x = x_new
-        P = Phi @ self.P @ Phi.T + np.array(self._noise(dt))
+        P = Phi @ self.P @ Phi.T + np.array(self.model._noise(dt))
         self.P = 0.5 * (P + P.T)
 
     def _predict_scalar(self, dt, segments):
         """predict on Python floats (one input; class docstring)."""
-        Phi = self._transition(dt)[0]
+        Phi = self.model._transition(dt)[0]
         x = self._x
         x_new = [_dot(row, x) for row in Phi]
         if segments and self.model.driven:
@@ -422,12 +478,12 @@ class LinearKalman:
                 if dur <= 0.0:
                     continue
                 t_left -= dur
-                g = [v * u for v in self._transition(dur)[1]]
+                g = [v * u for v in self.model._transition(dur)[1]]
                 if t_left > 1e-15:
-                    g = [_dot(row, g) for row in self._transition(t_left)[0]]
+                    g = [_dot(row, g) for row in self.model._transition(t_left)[0]]
                 x_new = [a + b for a, b in zip(x_new, g)]
         self._x = x_new
-        Qd = self._noise(dt)
+        Qd = self.model._noise(dt)
         cols = list(zip(*self._P))
         M = [[_dot(row, col) for col in cols] for row in Phi]              # Phi P
         Pn = [[_dot(mrow, prow) + q for prow, q in zip(Phi, qrow)] for mrow, qrow in zip(M, Qd)]
@@ -520,6 +576,8 @@ class SaddleTracker:
     """
 
     E_QUANTUM = 1e-3        # step of ln e of the models' grid (module docstring)
+    NODE_STEP = 8           # grid steps between exact models (interpolated in between)
+    LINEAR_TOL = 1e-4       # A, B, Qc this close to linear in ln e between the nodes, else exact (_linear_between)
     MAX_MODELS = 4096       # grid points kept before the store restarts (a factor 60 in e, point by point)
 
     def __init__(self, config: TrackerConfig | None = None,
@@ -529,7 +587,8 @@ class SaddleTracker:
         self._x_model = x_model or (lambda e: plain_x_model(e, c.q_position, c.q_xs))
         self._x_init = x_init or (lambda xm: (np.array([xm, 0.0]),
                                               np.diag([c.sigma_meas ** 2, c.xs_sigma0 ** 2])))
-        self._models: dict = {}
+        self._models: dict = {}       # e_q -> (x model, y model)
+        self._intervals: dict = {}    # node index k0 -> (node k0's models, node k0 + NODE_STEP's) or None
         self.reset()
 
     def quantised(self, e: float) -> float:
@@ -539,18 +598,55 @@ class SaddleTracker:
     def forget_models(self) -> None:
         """Drop the cached axis models (their x model was built with a plant gain that changed)."""
         self._models.clear()
+        self._intervals.clear()
 
     def _models_at(self, e: float) -> tuple[DiscreteModel, DiscreteModel]:
-        """The (x, y) axis models at the grid point of e, built on the first visit."""
-        e_q = self.quantised(e)
+        """The (x, y) axis models at the grid point of e, built on the first visit: exact at the
+        nodes (every ``NODE_STEP``-th grid point) and in node intervals where the continuous
+        models are not linear in ln e, otherwise interpolated between the nodes (module docstring)."""
+        if not e > 0.0:
+            return self._store(e, self._exact(*self._continuous(e)))
+        k = round(math.log(e) / self.E_QUANTUM)
+        e_q = math.exp(self.E_QUANTUM * k)
         hit = self._models.get(e_q)
         if hit is None:
-            c = self.cfg
-            hit = (DiscreteModel(*self._x_model(e_q)), DiscreteModel(*plain_y_model(e_q, c.q_position, c.q_xs)))
-            if len(self._models) >= self.MAX_MODELS:
-                self._models.clear()
-            self._models[e_q] = hit
+            k0 = k - k % self.NODE_STEP
+            nodes = self._interval(k0) if k != k0 else None
+            if nodes is None:
+                hit = self._exact(*self._continuous(e_q))
+            else:
+                w = (k - k0) / self.NODE_STEP
+                hit = tuple(InterpolatedModel(a, b, w) for a, b in zip(*nodes))
+            self._store(e_q, hit)
         return hit
+
+    def _interval(self, k0: int):
+        """(the x and y models at node k0, at node k0 + NODE_STEP), or None when the continuous
+        models at the interval's midpoint are not within ``_linear_between`` of the nodes'
+        mean (a jump or a kink inside: the grid points there are built exactly)."""
+        if k0 not in self._intervals:
+            n = self.NODE_STEP
+            lo, hi = (self._models_at(math.exp(self.E_QUANTUM * j)) for j in (k0, k0 + n))
+            mid = self._continuous(math.exp(self.E_QUANTUM * (k0 + 0.5 * n)))
+            linear = all(_linear_between(M, getattr(a, name), getattr(b, name), 0.5, self.LINEAR_TOL, n)
+                         for xy, a, b in zip(mid, lo, hi) for M, name in zip(xy, ("A", "B", "Qc")))
+            self._intervals[k0] = (lo, hi) if linear else None
+        return self._intervals[k0]
+
+    def _continuous(self, e: float) -> tuple:
+        """(A, B, Qc) of the x and the y axis at e."""
+        c = self.cfg
+        return self._x_model(e), plain_y_model(e, c.q_position, c.q_xs)
+
+    @staticmethod
+    def _exact(x, y) -> tuple[DiscreteModel, DiscreteModel]:
+        return DiscreteModel(*x), DiscreteModel(*y)
+
+    def _store(self, e_q, models):
+        if len(self._models) >= self.MAX_MODELS:
+            self.forget_models()
+        self._models[e_q] = models
+        return models
 
     def reset(self):
         self.kx: LinearKalman | None = None
