@@ -282,6 +282,7 @@ class TrackerController(DiscreteComponent):
         if p.capture_eT > 0.0:
             q_capture = min(levels[0][0], p.capture_eT / self.sample_period / self.e_model.per_flow)
         self.lags = actuator_stages(p.tau_valve, p.tau_hydraulic, p.valve_fn, p.valve_zeta)
+        self._a_eq = actuator_equilibrium(self.lags).tolist()      # the lag states per volt held
         self.n_w = 1 + actuator_states(self.lags)
         tcfg = TrackerConfig(sigma_meas=p.sigma_meas, q_position=p.q_position, q_xs=p.q_bias,
                              gate=p.gate, n_confirm=int(p.n_confirm), max_misses=int(p.max_misses),
@@ -425,7 +426,7 @@ class TrackerController(DiscreteComponent):
         return hit
 
     def _lqg(self, e):
-        """(K_w [SI], u_ref) of the predictor law at e (cached per 2 % of e)."""
+        """(K_w [SI], u_ref, K_w's row as floats) of the predictor law at e (cached per 2 % of e)."""
         from components.control.tuning import choose_lqg_weight
         key = round(math.log(e) / 0.02)
         hit = self._lqg_cache.get(key)
@@ -442,7 +443,7 @@ class TrackerController(DiscreteComponent):
             K = lqr_gain_undelayed(um, x_weight=1.0 / (p.lqr_x_ref * 1e6) ** 2, u_weight=1.0 / u_ref ** 2)
             K = K.copy()
             K[0, 0] *= 1e6                     # per um -> per m (the lag states are in V)
-            hit = (K, u_ref)
+            hit = (K, u_ref, K[0].tolist())
             if len(self._lqg_cache) > 400:
                 self._lqg_cache.clear()
             self._lqg_cache[key] = hit
@@ -459,7 +460,7 @@ class TrackerController(DiscreteComponent):
             xs_hat = (G * w[self.n_w - 1] if self.lags else G * self._delta_at(self.tracker.t)) + b_hat
             v_hat = e * (x_hat - xs_hat)
             raw = (kp * x_hat + ki * e * self.integral + (kd / e) * v_hat) / G
-            sat = float(np.clip(raw, -p.delta_max, p.delta_max))
+            sat = _clip(raw, -p.delta_max, p.delta_max)
             self.integral += T * x_hat
             if ki > 0.0:    # back-calculation, tracking time 1/e
                 self.integral += (T * e) * (sat - raw) * G / (ki * e)
@@ -467,21 +468,20 @@ class TrackerController(DiscreteComponent):
         if self.robust is not None:      # run every frame: its histories are the loop's (bumpless transfer)
             raw = self.robust.command(self._y_frame, e, G * self.delta) / G
             if self._robust_in_control(e):
-                return raw, float(np.clip(raw, -p.delta_max, p.delta_max))
+                return raw, _clip(raw, -p.delta_max, p.delta_max)
         if p.law in ("lqg", "scheduled"):
-            K, _ = self._lqg(e)
+            k_row = self._lqg(e)[2]
             w_pred = self.tracker.kx.propagate(w, self._segments(self.tracker.t, t))
-            u_eq = -w_pred[-1] / G
-            w_eq = np.concatenate([[0.0], actuator_equilibrium(self.lags) * u_eq])
-            raw = float(u_eq - K[0] @ (w_pred[:self.n_w] - w_eq))
-            return raw, float(np.clip(raw, -p.delta_max, p.delta_max))
+            u_eq = -w_pred[-1] / G          # on floats: K_w (w(t_k) - w_eq), w_eq = (0, a_eq u_eq)
+            raw = u_eq - sum(k * (wp - we) for k, wp, we in zip(k_row, w_pred, [0.0] + [a * u_eq for a in self._a_eq]))
+            return raw, _clip(raw, -p.delta_max, p.delta_max)
         K, m = self._lqr(e, d)
         buf = np.array([self._delta_at(t - (i + 1) * T + 1e-12) for i in range(m + 1)])
         z = np.concatenate([w[:self.n_w], buf])
         u_eq = -b_hat / G
         z_eq = np.concatenate([[0.0], actuator_equilibrium(self.lags) * u_eq, np.full(m + 1, u_eq)])
         raw = float(u_eq - K[0] @ (z - z_eq))
-        return raw, float(np.clip(raw, -p.delta_max, p.delta_max))
+        return raw, _clip(raw, -p.delta_max, p.delta_max)
 
     # ---- one frame -----------------------------------------------------------------
     def sample(self, t_k, u):

@@ -437,15 +437,15 @@ class LinearKalman:
         Phi, _, Gam = self.model._transition(dt)
         return np.array(Phi), np.array(self.model._noise(dt)), np.array(Gam)
 
-    def propagate(self, x, segments) -> np.ndarray:
+    def propagate(self, x, segments) -> list:
         """x after the held-input segments [(duration, u), ...] of dx/dt = A x + B u (exact,
-        with the cached discretisations)."""
+        with the cached discretisations), as a list of floats."""
         x = [float(v) for v in x]
         for dur, u in segments:
             if dur > 0.0:
                 Phi, gam, _ = self.model._transition(dur)
                 x = [_dot(row, x) + g * u for row, g in zip(Phi, gam)]
-        return np.array(x)
+        return x
 
     def predict(self, dt: float, segments: Sequence[tuple[float, float]] | None = None):
         if dt <= 0.0:
