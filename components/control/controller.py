@@ -306,6 +306,8 @@ class TrackerController(DiscreteComponent):
         self.e_used = 0.0
         if self.e_model is not None:
             self.e_model.command(self.sup.q_main, self.sup.q_cell)
+            if isinstance(self.e_model, ValveChipStrainRateEstimator):
+                self.e_model.start()          # its operating point and Jacobian at the start flows
         self._out_index = [self.output_names().index(k) for k in _WRITTEN]
         self._write_outputs()
 

@@ -255,20 +255,27 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         tips = self._c["tips"]
         return 0.5 * sum(v._gaps(x + d)[0] for v, x, d in zip(self.asm.valves, tips, self._D[self._x].tolist()))
 
-    def advance(self, t: float) -> float:
-        """Integrate the model to ``t`` under the flows commanded since the last call."""
+    def start(self) -> None:
+        """The start state as the device starts (the chip at rest, both valves at rest at
+        ``start_gap``, the coil currents at the bias), the Jacobian and the first centre there,
+        under the flows commanded now (the first ``advance`` calls it if nobody did)."""
         from components.valve.plant_response import operating_point
 
-        if self._c is None:     # as the device starts: the chip at rest, both valves at rest at start_gap
-            asm = self.asm
-            asm.q = (float(self.q[0]), float(self.q[1]))
-            X = operating_point(asm)                        # the coil currents at the bias
-            X[:asm.nc] = 0.0
-            for k in range(2):
-                X[asm.nc + k * asm.nv + 1:asm.nc + k * asm.nv + 3] = (asm.valves[k].p.gap_open - self.start_gap, 0.0)
-            self._recentre(X)
-            self._linearise()
-            self.value = self._c["e"]
+        asm = self.asm
+        asm.q = (float(self.q[0]), float(self.q[1]))
+        X = operating_point(asm)
+        X[:asm.nc] = 0.0
+        for k in range(2):
+            X[asm.nc + k * asm.nv + 1:asm.nc + k * asm.nv + 3] = (asm.valves[k].p.gap_open - self.start_gap, 0.0)
+        self._recentre(X)
+        self._linearise()
+        self.value = self._c["e"]
+
+    def advance(self, t: float) -> float:
+        """Integrate the model to ``t`` under the flows commanded since the last call."""
+
+        if self._c is None:
+            self.start()
         if t > self.t:
             c, D = self._c, self._D
             if (t - c["t"] > self.RECENTRE_AGE or max(abs(D[i]) for i in self._x) > self.RECENTRE_GAP
