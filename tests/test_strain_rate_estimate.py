@@ -105,3 +105,23 @@ def test_the_valve_chip_estimate_follows_the_nonlinear_device_on_a_climb():
         X, t0 = sol.y[:, -1], ts[-1]
     assert min(err_old) <= -0.06              # the chip-only copy's bias on this climb
     assert max(np.abs(err_new)) <= 0.02
+
+
+def test_the_model_gap_is_the_valves_own_gap_output_along_a_step():
+    """The gap G follows (read from the tip positions by the valve's gap law) equals the mean of
+    the model valves' full ``outputs`` gap (Assembly.chip_inputs) at every frame of a flow step,
+    where the tips move (the chamber pressure rises)."""
+    from components.control.strain_rate_estimate import ValveChipStrainRateEstimator
+
+    est = ValveChipStrainRateEstimator(CHIP, VALVE, 0.66, 30.2e-6)
+    est.command(2.0 * UL_MIN, 0.3 * UL_MIN)
+    est.start()
+    est.command(6.0 * UL_MIN, 0.3 * UL_MIN)
+    gaps = []
+    for k in range(1, 61):
+        est.advance(k / 60)
+        asm = est.asm
+        ref = float(np.mean(asm.chip_inputs(asm.unpack(est._state())[1])[2:4]))
+        assert est.gap == pytest.approx(ref, rel=1e-13, abs=0.0)
+        gaps.append(ref)
+    assert max(gaps) - min(gaps) > 1e-9            # the tips moved: the test sees the motion
