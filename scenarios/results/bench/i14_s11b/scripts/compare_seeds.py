@@ -3,7 +3,9 @@ summaries): capture time, status, the levels' strain rates and D, the highest le
 position RMS, the e estimate's error, the simulation wall time; and the before-runs' spread
 over the seeds (max - min), against which the before/after difference is read.
 
-    python compare_seeds.py OUTDIR "SEEDS" [FIDELITY] > table.md   (and OUTDIR/compare.json)
+    python compare_seeds.py OUTDIR "SEEDS" [FIDELITY [A B]] > table.md   (and OUTDIR/compare_A_B.json)
+
+A, B: the run folders' variant names (default before, after; e.g. before before_sigma_bump).
 """
 import json
 import sys
@@ -11,6 +13,7 @@ from pathlib import Path
 
 out, seeds = Path(sys.argv[1]), sys.argv[2].split()
 fid = sys.argv[3] if len(sys.argv) > 3 else "render"
+va, vb = sys.argv[4:6] if len(sys.argv) > 5 else ("before", "after")
 
 
 def row(s):
@@ -26,18 +29,18 @@ def row(s):
 
 
 data = {v: {seed: row(json.loads((out / f"{fid}_seed{seed}_{v}" / "summary.json").read_text())) for seed in seeds}
-        for v in ("before", "after")}
-keys = list(data["before"][seeds[0]])
-print("| key | " + " | ".join(f"seed {s} before | seed {s} after" for s in seeds) + " | before: spread over seeds | largest before/after difference |")
+        for v in (va, vb)}
+keys = list(data[va][seeds[0]])
+print("| key | " + " | ".join(f"seed {s} {va} | seed {s} {vb}" for s in seeds) + f" | {va}: spread over seeds | largest {va}/{vb} difference |")
 print("|---|" + "---|" * (2 * len(seeds) + 2))
 res = {}
 for k in keys:
-    b = [data["before"][s][k] for s in seeds]
-    a = [data["after"][s][k] for s in seeds]
+    b = [data[va][s][k] for s in seeds]
+    a = [data[vb][s][k] for s in seeds]
     num = all(isinstance(x, (int, float)) for x in b + a)
     spread = max(b) - min(b) if num else "-"
     diff = max(abs(x - y) for x, y in zip(b, a)) if num else ("same" if a == b else "differs")
     res[k] = {"before": b, "after": a, "spread_before": spread, "max_diff": diff}
     fmt = (lambda x: f"{x:.6g}") if num else str
     print(f"| {k} | " + " | ".join(f"{fmt(x)} | {fmt(y)}" for x, y in zip(b, a)) + f" | {fmt(spread) if num else spread} | {fmt(diff) if num else diff} |")
-(out / "compare.json").write_text(json.dumps(res, indent=1))
+(out / f"compare_{va}_{vb}.json").write_text(json.dumps(res, indent=1))
