@@ -61,6 +61,7 @@ The tracker does not fail: it reports (``lost``, ``reason``).
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from operator import mul
 from dataclasses import dataclass
@@ -223,26 +224,40 @@ class InterpolatedModel(DiscreteModel):
     h^2 |d^2 Phi / d(ln e)^2| with h = ln(e_hi / e_lo) (module docstring)."""
 
     def __init__(self, lo: DiscreteModel, hi: DiscreteModel, w: float):
-        super().__init__(*(a + w * (b - a) for a, b in ((lo.A, hi.A), (lo.B, hi.B), (lo.Qc, hi.Qc))))
+        # DiscreteModel's attributes, with A and Qc interpolated on first use (the filter needs
+        # only the discretisations, B's shape and ``driven``)
         self.nodes = (lo, hi, w)
+        self.B = lo.B + w * (hi.B - lo.B)
+        self.driven = bool(self.B.any())
+        self.modal = None
+        self.block = None
+        self.transition: dict = {}
+        self.noise: dict = {}
+
+    @functools.cached_property
+    def A(self) -> np.ndarray:
+        lo, hi, w = self.nodes
+        return lo.A + w * (hi.A - lo.A)
+
+    @functools.cached_property
+    def Qc(self) -> np.ndarray:
+        lo, hi, w = self.nodes
+        return lo.Qc + w * (hi.Qc - lo.Qc)
 
     def _transition_now(self, dt):
         lo, hi, w = self.nodes
-        (P0, g0, G0), (P1, g1, G1) = lo._transition(dt), hi._transition(dt)
-        return _lerp_rows(P0, P1, w), _lerp(g0, g1, w), _lerp_rows(G0, G1, w)
+        (P0, _, G0), (P1, _, G1) = lo._transition(dt), hi._transition(dt)
+        Gam = _lerp_rows(G0, G1, w)
+        return _lerp_rows(P0, P1, w), [row[0] for row in Gam], Gam
 
     def _noise_now(self, dt):
         lo, hi, w = self.nodes
         return _lerp_rows(lo._noise(dt), hi._noise(dt), w)
 
 
-def _lerp(a: list, b: list, w: float) -> list:
-    """(1 - w) a + w b of two lists of floats."""
-    return [x + w * (y - x) for x, y in zip(a, b)]
-
-
 def _lerp_rows(a: list, b: list, w: float) -> list:
-    return [_lerp(ra, rb, w) for ra, rb in zip(a, b)]
+    """(1 - w) a + w b of two matrices given as lists of rows of floats (as x + w (y - x))."""
+    return [[x + w * (y - x) for x, y in zip(ra, rb)] for ra, rb in zip(a, b)]
 
 
 def _linear_between(M, M_lo, M_hi, w: float, tol: float, n_step: int) -> bool:
@@ -426,7 +441,11 @@ class LinearKalman:
     def use_model(self, model: "DiscreteModel"):
         """Switch to ``model``, keeping the discretisations it already holds."""
         self.model = model
-        self.A, self.B, self.Qc = model.A, model.B, model.Qc
+
+    # the model's continuous matrices (read from it: an interpolated model forms A, Qc on demand)
+    A = property(lambda self: self.model.A)
+    B = property(lambda self: self.model.B)
+    Qc = property(lambda self: self.model.Qc)
 
     def _modal_basis(self):
         """The model's eigenbasis (:meth:`DiscreteModel._modal_basis`)."""
