@@ -77,7 +77,6 @@ diff = np.where(both, np.abs(a - b), 0.0).max(axis=0) / np.where(scale > 0, scal
 early = np.where(both[:600], np.abs(a - b)[:600], 0.0).max(axis=0) / np.where(scale > 0, scale, 1.0)
 extra = {"max_rel_diff_frames_0_599": float(early.max())}
 if which == "controller":
-    from components.control.controller import _WRITTEN
     names = classes["after"].output_names()
     k = names.index("strain_rate_est")
     extra["strain_rate_est_max_rel_diff_all_frames"] = float(diff[k])
