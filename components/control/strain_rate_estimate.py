@@ -177,7 +177,7 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         self.q = np.zeros(2)
         self.start_gap = float(start_gap)
         self.value = 0.0
-        self._c = None              # the centre (set at the first advance)
+        self._c = None              # the centre (set by start)
         self._D = None              # (X - X_c, 1): the state's deviation from the centre, augmented
         self.recentred = 0
 
@@ -214,7 +214,7 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
         """The affine model's centre at X (the state now) under the flows commanded now."""
         self.asm.q = (float(self.q[0]), float(self.q[1]))
         f, e = self._evaluate(X)
-        self._c = dict(t=self.t, X=X.copy(), q=self.q.copy(), f=f, e=e, drive={},
+        self._c = dict(t=self.t, X=X.copy(), q=self.q.copy(), f=f, e=e, frames={},
                        tips=[float(X[i]) for i in self._x])
         self._D = np.zeros(len(X) + 1)
         self._D[-1] = 1.0
@@ -273,7 +273,6 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
 
     def advance(self, t: float) -> float:
         """Integrate the model to ``t`` under the flows commanded since the last call."""
-
         if self._c is None:
             self.start()
         if t > self.t:
@@ -284,9 +283,9 @@ class ValveChipStrainRateEstimator(StrainRateEstimator):
                 c = self._c
             dt = round(t - self.t, 12)
             key = (dt, float(self.q[0]), float(self.q[1]))
-            M = c["drive"].get(key)
-            if M is None:              # the held flows' and the centre's drift's part of the step
-                M = c["drive"][key] = self._frame_matrix(dt)
+            M = c["frames"].get(key)
+            if M is None:
+                M = c["frames"][key] = self._frame_matrix(dt)
             D = M @ self._D
             self.value = float(D[-1])
             D[-1] = 1.0

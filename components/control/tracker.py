@@ -31,7 +31,7 @@ grid points, one new point every other frame.  The remainder is w (1 - w) / 2 h^
 d(ln e)^2| (h = 8e-3) for D = Phi, Gam, Qd, ~1e-5 of D at e T = 1: the tests bound it by a tenth
 of what the quantisation itself moves D (half a grid step), over e = 0.5 .. 200 1/s.  An interval
 whose continuous model (A, B, Qc) is not linear in ln e at its midpoint to within that same half
-step (or 1e-4 of it) is built exactly point by point: a jump (the scheduled law's q_bias at its
+step (or 1e-4 of the matrix's largest entry) is built exactly point by point: a jump (the scheduled law's q_bias at its
 switch, a schedule's branch) or a sharp kink (a gain schedule's row) falls there.
 
 Association and track management
@@ -101,8 +101,7 @@ class DiscreteModel:
     def _modal_basis(self):
         """(l, W, W^-1 B, W^-1 Qc W^-H, W^-1) of A as Python lists of complex, or False when W
         is ill-conditioned.  A block-triangular A also keeps (a, s, tail) in ``block``."""
-        m = self
-        if m.modal is None:
+        if self.modal is None:
             B, Qc = self.B.tolist(), self.Qc.tolist()
             basis = _block_triangular_basis(self.A.tolist(), B)
             if basis is None:
@@ -114,21 +113,21 @@ class DiscreteModel:
                     except np.linalg.LinAlgError:
                         pass
             if basis is None or not _cond_1(basis[1], basis[2]) <= self.MODAL_COND_MAX:
-                m.modal = False
+                self.modal = False
             else:
                 lam, W, Wi = basis[:3]
                 if len(basis) > 3:          # block-triangular: the tail's parts are shared
                     Vi = basis[4].Vi
                     ViQ = [[_dot(row, col) for col in zip(*[r[1:] for r in Qc[1:]])] for row in Vi]
                     Qm2 = [[_dot(row, [v.conjugate() for v in other]) for other in Vi] for row in ViQ]
-                    m.block = (lam[0].real, basis[3], basis[4], B[0], Wi[0], Qc, Qm2)
-                    m.modal = (lam, W, None, None, Wi)
+                    self.block = (lam[0].real, basis[3], basis[4], B[0], Wi[0], Qc, Qm2)
+                    self.modal = (lam, W, None, None, Wi)
                 else:
                     WiB = [[_dot(row, col) for col in zip(*B)] for row in Wi]
                     WiQ = [[_dot(row, col) for col in zip(*Qc)] for row in Wi]
                     Qm = [[_dot(row, [v.conjugate() for v in other]) for other in Wi] for row in WiQ]
-                    m.modal = (lam, W, WiB, Qm, Wi)
-        return m.modal
+                    self.modal = (lam, W, WiB, Qm, Wi)
+        return self.modal
 
     @staticmethod
     def _cached(cache, dt, compute):
