@@ -4,7 +4,7 @@ Issue 16, session 11 (s11-d): the scheduled law's single one_run.py runs at 1000
 5 steps: with 3 the first step of 600 1/s, 181.7 1/s, is beyond the commissioning's reach of
 164 1/s) gathered into a round file for merge_rounds.py, in the shape of ``cosim envelope``'s
 envelope.json: a point is held only if its 1.0 / 0.7 / 1.3 cases all ran and completed their
-5 steps; the nominal run at 300 1/s gives the RMS at half the row.
+5 steps; the nominal run marked ``half`` at half the highest held point gives the RMS there.
 s11d_row_runs.jsonl -> s11d_1000fps_scheduled_runs.json.
 """
 import json
@@ -17,10 +17,9 @@ ORDER = {1.0: 0, 0.7: 1, 1.3: 2}
 runs = [json.loads(ln.replace("NaN", "null")) for ln in (HERE / "s11d_row_runs.jsonl").read_text().splitlines()
         if ln.strip()]
 runs = [r for r in runs if r["fps"] == 1000 and r["seed"] == 2 and r["law"] == "scheduled" and r["steps"] == 5]
-half = next(r for r in runs if r["e"] == 300.0)["outputs"]
 points = {}
 for r in runs:
-    if r["e"] == 300.0:
+    if r.get("half"):
         continue
     o = r["outputs"]
     points.setdefault(r["e"], []).append(dict(gain_factor=r["f"], **{k: o.get(k) for k in OUTPUTS},
@@ -32,6 +31,7 @@ for e, cases in sorted(points.items()):
                                    and (c["levels_completed"] or 0) >= 5 for c in cases)
     pts.append(dict(e_per_s=e, held=held, cases=cases))
 top = max((p for p in pts if p["held"]), key=lambda p: p["e_per_s"])
+half = next(r for r in runs if r.get("half") and r["e"] == 0.5 * top["e_per_s"])["outputs"]
 entry = dict(e_max_per_s=top["e_per_s"], bracket_per_s=[top["e_per_s"], None],
              e_max_nominal_gain_per_s=top["e_per_s"], measured_e_per_s=top["cases"][0]["highest_strain_rate_held_per_s"],
              rms_um=top["cases"][0]["position_error_rms_um"],
