@@ -32,7 +32,8 @@ for e, cases in sorted(points.items()):
     pts.append(dict(e_per_s=e, held=held, cases=cases))
 top = max((p for p in pts if p["held"]), key=lambda p: p["e_per_s"])
 half = next(r for r in runs if r.get("half") and r["e"] == 0.5 * top["e_per_s"])["outputs"]
-entry = dict(e_max_per_s=top["e_per_s"], bracket_per_s=[top["e_per_s"], None],
+lost_above = [p["e_per_s"] for p in pts if not p["held"] and p["e_per_s"] > top["e_per_s"]]
+entry = dict(e_max_per_s=top["e_per_s"], bracket_per_s=[top["e_per_s"], min(lost_above, default=None)],
              e_max_nominal_gain_per_s=top["e_per_s"], measured_e_per_s=top["cases"][0]["highest_strain_rate_held_per_s"],
              rms_um=top["cases"][0]["position_error_rms_um"],
              rms_half_um=half["position_error_rms_um"] if half["status"] == "completed_ramp" else None, points=pts)
