@@ -21,10 +21,9 @@ import pytest
 import yaml
 
 from components.control.controller import TrackerController
-from components.control.design_plant import PlantDesign, lqg_gain, noise_response, saddle_actuator_model
-from components.control.gain_margin_bound import sampled_plant
-from components.control.robust_law import RobustLaw, controller_polynomials
+from components.control.design_plant import PlantDesign, lqg_gain, noise_response
 from components.control.tuning import LQG_U_RATIOS, _um, choose_lqg_weight, simulate_linear_loop
+from robust_loop import robust_loop_radius
 
 ROOT = Path(__file__).resolve().parents[1]
 TUNED = ROOT / "scenarios" / "tuned" / "hold_and_ramp.yaml"
@@ -66,24 +65,8 @@ def test_no_lqg_weight_holds_the_low_gain_case_at_500_fps_261_per_s():
 
 
 def _robust_radius(rows, T, e, k):
-    """Spectral radius of the device's robust loop at e (RobustLaw's interpolation), from the
-    exactly sampled delayed saddle + valve lag in state space, true gain k x the model's (G = 1)."""
-    A, B = saddle_actuator_model(e, 1.0, LAGS)
-    F, Gu, H = sampled_plant(A, B, T, T)
-    N, D = controller_polynomials(RobustLaw(rows).coefficients(e))
-    n, ny, ns = F.shape[0], len(N) - 1, len(D) - 1
-    srow = np.zeros(n + ny + ns)
-    srow[:n] = -N[0] * H[0]
-    srow[n:n + ny] = -N[1:]
-    srow[n + ny:] = -D[1:]
-    M = np.zeros((n + ny + ns, n + ny + ns))
-    M[:n, :n] = F
-    M[:n] += k * np.outer(Gu[:, 0], srow)
-    M[n, :n] = H[0]
-    M[n + 1:n + ny, n:n + ny - 1] = np.eye(ny - 1)
-    M[n + ny] = srow
-    M[n + ny + 1:, n + ny:n + ny + ns - 1] = np.eye(ns - 1)
-    return float(np.max(np.abs(np.linalg.eigvals(M))))
+    """Spectral radius of the device's robust loop at e (tests/robust_loop.py)."""
+    return robust_loop_radius(rows, T, e, k, LAGS)
 
 
 @pytest.mark.parametrize("fps", ["500", "1000"])

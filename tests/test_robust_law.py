@@ -22,11 +22,10 @@ import pytest
 import yaml
 
 from components.control.controller import TrackerController
-from components.control.design_plant import PlantDesign, saddle_actuator_model
-from components.control.gain_margin_bound import sampled_plant
-from components.control.robust_law import (RobustLaw, controller_polynomials, design, gain_interval, pad,
-                                           plant_polynomials)
+from components.control.design_plant import PlantDesign
+from components.control.robust_law import RobustLaw, design, gain_interval, pad, plant_polynomials
 from components.control.tuning import simulate_linear_loop
+from robust_loop import robust_loop_radius
 
 ROOT = Path(__file__).resolve().parents[1]
 TUNED = ROOT / "scenarios" / "tuned" / "hold_and_ramp.yaml"
@@ -40,27 +39,8 @@ def _rows(fps="60"):
 
 
 def _radius(rows, e, k):
-    """Spectral radius of the closed loop the device runs at e (the schedule interpolated by
-    RobustLaw), built from the exactly sampled delayed saddle + valve lag in state space
-    (not from the design's polynomials), the true gain k x the model's (G = 1):
-    X = (z, y_{k-1}.., s_{k-1}..), y_k = H z_k, s_k = -N.(y_k, y_{k-1}..) - D[1:].s_past."""
-    A, B = saddle_actuator_model(e, 1.0, LAGS)
-    F, Gu, H = sampled_plant(A, B, T, T)
-    c = RobustLaw(rows).coefficients(e)
-    N, D = controller_polynomials(c)
-    n, ny, ns = F.shape[0], len(N) - 1, len(D) - 1
-    srow = np.zeros(n + ny + ns)                    # s_k as a row on X
-    srow[:n] = -N[0] * H[0]
-    srow[n:n + ny] = -N[1:]
-    srow[n + ny:] = -D[1:]
-    M = np.zeros((n + ny + ns, n + ny + ns))
-    M[:n, :n] = F
-    M[:n] += k * np.outer(Gu[:, 0], srow)
-    M[n, :n] = H[0]                                 # y history: (y_k, y_{k-1}, ..)
-    M[n + 1:n + ny, n:n + ny - 1] = np.eye(ny - 1)
-    M[n + ny] = srow                                # s history: (s_k, s_{k-1}, ..)
-    M[n + ny + 1:, n + ny:n + ny + ns - 1] = np.eye(ns - 1)
-    return float(np.max(np.abs(np.linalg.eigvals(M))))
+    """Spectral radius of the closed loop the device runs at e at 60 fps (tests/robust_loop.py)."""
+    return robust_loop_radius(rows, T, e, k, LAGS)
 
 
 def test_the_schedule_holds_the_gain_interval_at_its_rows_and_between_them():
