@@ -187,3 +187,23 @@ def test_second_order_valve_discretisation_matches_an_ode_solve():
         mapped = np.array([y[0], y[2] / wn, y[1], y[3]])
         scale = np.array([1e-6, 0.03, 0.03, 0.03])
         np.testing.assert_allclose(z / scale, mapped / scale, rtol=0, atol=1e-9)
+
+
+def test_the_predictor_history_holds_the_differential_the_valves_apply():
+    """With the bias 7 mV under the valves' command ceiling, a differential of +-0.1 V clips one
+    valve: the pair applies clip(b + d/2) - clip(b - d/2) (0.057 V for +0.1 V: 0.95 - 0.893), which
+    is what must enter the history; where no valve clips the command itself does, bit for bit; a
+    dual valve (bias 0, wide pair range) is clipped at +-command_max_dual around dual_bias."""
+    c = _controller("lqg", bias_command=0.943, command_min=0.0, command_max=0.95, delta_max=0.15)
+    assert c._applied(0.1) == pytest.approx(0.95 - (0.943 - 0.05), abs=1e-15)
+    assert c._applied(-0.1) == pytest.approx((0.943 - 0.05) - 0.95, abs=1e-15)
+    assert c._applied(0.013) == 0.013 and c._applied(-0.0123456789) == -0.0123456789
+    d = _controller("lqg", bias_command=0.0, command_min=-1.0, command_max=1.0, dual_bias=0.04,
+                    command_max_dual=0.1, delta_max=0.15)
+    assert d._applied(0.1) == pytest.approx(0.06, abs=1e-15)
+    assert d._applied(-0.1) == -0.1
+    c = _controller("lqg", bias_command=0.943, command_min=0.0, command_max=0.95, delta_max=0.15)
+    simulate_linear_loop(c, 10.0, 1.0, plant_gain=G, x0=2e-6, offset=3e-6, seed=3)
+    recorded = [d for _, d in c.history[1:]]            # the law saturates at -delta_max here
+    assert min(recorded) == pytest.approx(c._applied(-0.15), abs=1e-15)
+    assert max(abs(d) for d in recorded) <= c._applied(0.15) + 1e-15

@@ -468,7 +468,7 @@ class TrackerController(DiscreteComponent):
                 self.integral += (T * e) * (sat - raw) * G / (ki * e)
             return raw, sat
         if self.robust is not None:      # run every frame: its histories are the loop's (bumpless transfer)
-            raw = self.robust.command(self._y_frame, e, G * self.delta) / G
+            raw = self.robust.command(self._y_frame, e, G * self.history[-1][1]) / G
             if self._robust_in_control(e):
                 return raw, _clip(raw, -p.delta_max, p.delta_max)
         if p.law in ("lqg", "scheduled"):
@@ -533,18 +533,38 @@ class TrackerController(DiscreteComponent):
                       saturated=self.saturated, found=found > 0.5)
         if self.sup.phase == Phase.LOST:
             sat = 0.0
+        applied = self._applied(sat)
         if self.robust is not None and law_on:       # the applied command enters the law's history
-            self.robust.applied(self._gain(e) * sat)
+            self.robust.applied(self._gain(e) * applied)
         elif self.robust is not None:
             self.robust.reset()
         self.delta = sat
         if self.e_model is not None:
             self.e_model.command(self.sup.q_main, self.sup.q_cell)
-        if sat != self.history[-1][1]:
-            self.history.append((t_k, sat))
+        if applied != self.history[-1][1]:
+            self.history.append((t_k, applied))
             if len(self.history) > 64:
                 self.history = self.history[-64:]
         self._write_outputs()
+
+    def _applied(self, delta):
+        """The differential the actuator applies for the command delta.  Each valve's command is
+        clipped to [command_min, command_max] after the law's +-delta_max: with the bias near a
+        limit one valve stops there and the pair applies
+        clip(bias + delta/2) - clip(bias - delta/2); the dual valve applies
+        clip(dual_bias + delta, +-command_max_dual) - dual_bias.  The controller writes both
+        commands; the actuator not connected has its range wide of +-delta_max around its bias in
+        every assembly, so at most one clip is active.  This applied differential, not delta,
+        enters the predictor's and the robust law's histories (delta itself where no clip is
+        active)."""
+        p = self.p
+        b = p.bias_command
+        if not (p.command_min <= b - 0.5 * abs(delta) and b + 0.5 * abs(delta) <= p.command_max):
+            return (_clip(b + 0.5 * delta, p.command_min, p.command_max)
+                    - _clip(b - 0.5 * delta, p.command_min, p.command_max))
+        if abs(p.dual_bias + delta) > p.command_max_dual:
+            return _clip(p.dual_bias + delta, -p.command_max_dual, p.command_max_dual) - p.dual_bias
+        return delta
 
     def _write_outputs(self):
         p, s, tr = self.p, self.sup, self.tracker
@@ -554,7 +574,7 @@ class TrackerController(DiscreteComponent):
         if active:
             kx = tr.kx
             G = self._gain(max(self.e_used, p.strain_rate_min))
-            xs_est = float((G * kx.estimate(self.n_w - 1) if self.lags else G * self.delta) + kx.estimate(-1))
+            xs_est = float((G * kx.estimate(self.n_w - 1) if self.lags else G * self.history[-1][1]) + kx.estimate(-1))
         self.y[self._out_index] = (         # in the order of _WRITTEN
             _clip(p.bias_command + 0.5 * self.delta, p.command_min, p.command_max),
             _clip(p.bias_command - 0.5 * self.delta, p.command_min, p.command_max),
