@@ -123,3 +123,16 @@ def test_one_commissioned_gain_loses_the_cell_where_the_gain_schedule_holds():
     assert run()["lost"].any()
     r = run(plant_gain_schedule=sched)
     assert not r["lost"].any() and _held_rms(r) < 1.5e-6
+
+
+def test_the_cached_lqg_gain_does_not_depend_on_the_e_that_filled_its_key():
+    """The gain is cached per 2 % of e; its design and its scheduled weight are both taken at the
+    key's e, so a climb and a descent through the same key get the same gain (with the weight at
+    the frame's own e they differed wherever the schedule's u_ref varies within the key)."""
+    rows = [dict(strain_rate=5.0, u_ref=0.5, q_bias=1e-11, q_position=1e-12),
+            dict(strain_rate=40.0, u_ref=2.0, q_bias=1e-11, q_position=1e-12)]
+    e_key = math.exp(round(math.log(20.0) / 0.02) * 0.02)
+    up, down = _controller("lqg", lqg_schedule=rows), _controller("lqg", lqg_schedule=rows)
+    K_up, u_up, _ = up._lqg(e_key * 1.009)
+    K_down, u_down, _ = down._lqg(e_key / 1.009)
+    assert u_up == u_down and np.array_equal(K_up, K_down)

@@ -434,10 +434,11 @@ class TrackerController(DiscreteComponent):
         hit = self._lqg_cache.get(key)
         if hit is None:
             p = self.p
-            design = self._design(math.exp(key * 0.02), p.latency)
+            e_key = math.exp(key * 0.02)            # design and weight at the key's e: path-independent
+            design = self._design(e_key, p.latency)
             u_ref = p.lqg_u_ref
             if u_ref <= 0.0 and self._lqg_schedule:
-                u_ref = self._scheduled(e)[0]
+                u_ref = self._scheduled(e_key)[0]
             elif u_ref <= 0.0:
                 u_ref = choose_lqg_weight(design, p.delta_max, x_ref=p.lqr_x_ref,
                                           gain_factors=(1.0 - p.gain_error, 1.0, 1.0 + p.gain_error))["u_ref"]
