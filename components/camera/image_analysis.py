@@ -464,11 +464,10 @@ def _boundary_measurement(cols, rows, H, W, area, snr, level, method, sigma_deno
     window stages fitted it), the curvature correction (contour method) and D."""
     try:
         if conic is None:
-            P = fit_conic_halir_flusser(cols, rows)
-            res = sampson_rms(P, np.asarray(cols, float), np.asarray(rows, float))
+            xc, yc, a, b, ang, _, res = fit_ellipse(cols, rows)
         else:
             P, res = conic
-        xc, yc, a, b, ang = conic_to_ellipse(P)
+            xc, yc, a, b, ang = conic_to_ellipse(P)
     except (EllipseFitError, np.linalg.LinAlgError):
         return _not_found("fit_failed", area=area, snr=snr)
     if not (math.isfinite(a) and math.isfinite(b)) or b <= 0 or not (0 <= xc < W and 0 <= yc < H):
