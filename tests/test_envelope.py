@@ -109,3 +109,45 @@ def test_the_nominal_gain_envelope_reads_the_case_of_gain_factor_one():
     assert nominal_max(points, 3) == 100.0
     points[1]["cases"].append(case(1.0, True))
     assert nominal_max(points, 3) == 150.0
+
+
+def _auto_plan(reach):
+    """A Plan with the default (auto) capture e T and steps whose commissioning can bias the
+    valves for a first level up to ``reach`` [1/s] (the set-up stubbed by that rule)."""
+    from argparse import Namespace
+
+    from components.control.envelope import Plan
+
+    plan = Plan.__new__(Plan)
+    plan.args = Namespace(capture_eT=None, steps=None)
+    plan._reach, plan._bias_ok = {}, {}
+    plan._biasable = lambda fps, e: e <= reach
+    return plan
+
+
+@pytest.mark.parametrize("fps, e", [(15.0, 12.0), (60.0, 60.0), (500.0, 404.6), (1000.0, 740.0), (1000.0, 1000.0)])
+def test_auto_steps_are_the_fewest_whose_first_step_the_valves_can_be_biased_for(fps, e):
+    """Issue 16: `cosim envelope` chooses the capture e T and the climb per frame rate (the
+    old defaults, e T 0.3 and 3 steps, refused 500 and 1000 fps at set-up): the first step is
+    within 0.92x the highest biasable first level, and one step fewer would not be."""
+    from components.control.envelope import FIRST_STEP_MARGIN, MIN_STEPS
+
+    reach = 164.58
+    plan = _auto_plan(reach)
+    e_cap = plan.capture_eT(fps) * fps
+    assert plan.capture_eT(fps) == (0.3 if fps <= 60 else 0.1)
+    n = plan.steps(fps, e)
+    first = lambda k: e_cap * (e / e_cap) ** (1.0 / k)
+    assert n >= MIN_STEPS and first(n) <= FIRST_STEP_MARGIN * reach * (1 + 1e-6)
+    assert n == MIN_STEPS or first(n - 1) > FIRST_STEP_MARGIN * reach
+    assert abs(plan.first_level_reach(fps) / reach - 1.0) < 0.011 if n > MIN_STEPS else True
+    plan.args.steps, plan.args.capture_eT = 4, 0.2
+    assert plan.steps(fps, e) == 4 and plan.capture_eT(fps) == 0.2
+
+
+def test_auto_steps_refuse_a_capture_above_the_biasable_first_level():
+    from cosim.errors import ScenarioError
+
+    plan = _auto_plan(40.0)
+    with pytest.raises(ScenarioError, match="--capture-eT"):
+        plan.steps(1000.0, 800.0)          # capture at 100 1/s, above 0.92 x 40 1/s

@@ -4,10 +4,20 @@ For each frame rate and control law, the highest constant strain rate at which t
 device (the scenario: pumps, chip, valves, transport, cell, rendered camera, controller)
 holds the cell for ``--hold`` seconds, found by bisection on full-device runs.  A limit is
 measured at a constant setting, never read off a ramp: each run captures at low e
-(``capture_eT`` = 0.3: the saddle grows at most e^0.3 per frame while the track is
+(``--capture-eT``: the saddle grows at most e^(e T) per frame while the track is
 confirmed), climbs to the test level in ``--steps`` constant-level steps of ``--step-hold``
-each, and holds the test level; the point *holds* only if the test level is completed
-(the supervisor moves past it) in every plant-gain case.
+each (geometric in e), and holds the test level; the point *holds* only if the test level
+is completed (the supervisor moves past it) in every plant-gain case.
+
+Capture and steps per frame rate (the defaults, ``auto``): capture e T = 0.3 up to 60 fps,
+0.1 above (at 500 fps e T = 0.3 is 150 1/s, within 10 % of the highest first level the
+valves can be biased for); steps = the fewest, at least 3, whose first step is at most 0.92x
+that highest first level, which the commissioning itself finds by bisection
+(:meth:`Plan.first_level_reach`, 164.6 1/s for the main job's device: above it the chamber
+pressure holds the membranes wider than the design gap at the command limit and the set-up
+refuses).  The 0.92 is measured (scenarios/results/envelope.md, session 11, s11-d): at 1000 fps
+a first step of 162.6 1/s (0.99x the reach, bias 7 mV under the command limit) clipped one
+valve in 18-20 % of frames and lost the 0.7 case; 149.2 1/s (0.907x, 5 steps to 740 1/s) held.
 
 Plant-gain error: the controller's model gain is G / f (``model_gain_factor`` = 1/f on the
 gain and its schedule against e, both commissioned by each run over its own levels: a
@@ -63,6 +73,9 @@ from cosim.scenario import ScenarioError, read_scenario
 from cosim.sweep import run_point
 from cosim.units import UnitError, parse_quantity
 
+AUTO_CAPTURE_ET = (0.3, 0.1)     # capture e T up to 60 fps, above (module docstring)
+MIN_STEPS = 3                    # constant-level steps from capture to the test level, at least
+FIRST_STEP_MARGIN = 0.92         # first step <= this x the highest biasable first level (measured)
 OUTPUTS = ["status", "highest_strain_rate_held_per_s", "position_error_rms_um", "loss_reason",
            "loss_strain_rate_per_s", "capture_time_s", "levels_completed", "strain_rate_estimate_error_rel"]
 
@@ -93,7 +106,8 @@ class Plan:
 
         _, raw = read_scenario(scenario, list(args.set or []))   # assembled, commissioned
         self.ctl, params = _controller(raw)
-        self.args = args
+        self.scenario, self.args = scenario, args
+        self._reach, self._bias_ok = {}, {}
         self.schedule = params.get("plant_gain_schedule") or []
         self.cam = _camera_name(raw)
         if not params.get("flow_model"):
@@ -103,6 +117,53 @@ class Plan:
         self.delta_max = _si(params.get("delta_max", "2 V"), "V")
         self.tuned = _tuned_limits(scenario, params.get("tuning") or "")
 
+    def capture_eT(self, fps: float) -> float:
+        """``--capture-eT``, or (auto) 0.3 up to 60 fps and 0.1 above."""
+        v = self.args.capture_eT
+        return float(v) if v is not None else (AUTO_CAPTURE_ET[0] if fps <= 60.0 else AUTO_CAPTURE_ET[1])
+
+    def steps(self, fps: float, e: float) -> int:
+        """``--steps``, or (auto) the fewest constant-level steps, at least 3, from the capture
+        e to ``e`` whose first step is at most FIRST_STEP_MARGIN x the highest first level the
+        valves can be biased for (:meth:`first_level_reach`, bisected only where 3 steps do not
+        already leave the margin)."""
+        if self.args.steps is not None:
+            return int(self.args.steps)
+        e_cap = self.capture_eT(fps) * fps
+        first = e_cap * (e / e_cap) ** (1.0 / MIN_STEPS)
+        if e <= e_cap or self._biasable(fps, first / FIRST_STEP_MARGIN):
+            return MIN_STEPS
+        e1 = FIRST_STEP_MARGIN * self.first_level_reach(fps)
+        if e1 <= e_cap:
+            raise ScenarioError("--capture-eT", f"{self.capture_eT(fps):g}", f"capture at {e_cap:.4g} 1/s is above "
+                                f"{FIRST_STEP_MARGIN:g}x the highest first level the valves can be biased for")
+        return max(MIN_STEPS, math.ceil(math.log(e / e_cap) / math.log(e1 / e_cap) - 1e-9))
+
+    def _biasable(self, fps: float, e: float) -> bool:
+        """The commissioning can bias the valves for a first level at ``e`` (a one-level set-up)."""
+        key = (fps, round(e, 9))
+        if key not in self._bias_ok:
+            try:
+                read_scenario(self.scenario, self.overrides(fps, "lqg", e, 1.0, steps=1))
+                self._bias_ok[key] = True
+            except ScenarioError:
+                self._bias_ok[key] = False
+        return self._bias_ok[key]
+
+    def first_level_reach(self, fps: float) -> float:
+        """The highest first-level strain rate the commissioning can bias the valves for at
+        ``fps`` [1/s]: bisection in log e to 1 % on one-level set-ups, from the capture e up."""
+        if fps not in self._reach:
+            lo = self.capture_eT(fps) * fps
+            hi = 2.0 * lo
+            while self._biasable(fps, hi) and hi < 1e5:
+                lo, hi = hi, 2.0 * hi
+            while hi / lo > 1.01:
+                mid = math.sqrt(lo * hi)
+                lo, hi = (mid, hi) if self._biasable(fps, mid) else (lo, mid)
+            self._reach[fps] = lo
+        return self._reach[fps]
+
     def bracket(self, fps: float, law: str) -> tuple[float, float]:
         """[lo, hi] of the bisection: lo the tuner's robust linearised limit of ``law`` at its
         frame period, as e T (the delay sets the scale; the robust law: its schedule's limit at
@@ -111,7 +172,7 @@ class Plan:
         T = 1.0 / fps
         if self.args.bracket:
             return tuple(self.args.bracket)
-        lo, hi = self.args.capture_eT / T, self.args.top_eT / T
+        lo, hi = self.capture_eT(fps) / T, self.args.top_eT / T
         e_tuned = self.tuned.get("robust", {}).get(f"{fps:g}", 0.0) if law in ("robust", "scheduled") else \
             (self.tuned.get(law) or 0.0) / T
         return (e_tuned if lo < e_tuned < hi else lo), hi
@@ -119,18 +180,19 @@ class Plan:
     def q_of(self, e: float) -> str:
         return f"{e / self.per_flow * 60e9:.6g} uL/min"
 
-    def overrides(self, fps: float, law: str, e: float, factor: float) -> list[str]:
+    def overrides(self, fps: float, law: str, e: float, factor: float, steps: int | None = None) -> list[str]:
         a, c, cam = self.args, f"components.{self.ctl}.parameters", f"components.{self.cam}.parameters"
         T = 1.0 / fps
-        e_cap = a.capture_eT / T
-        n = a.steps
+        capture_eT = self.capture_eT(fps)
+        e_cap = capture_eT / T
+        n = steps if steps is not None else self.steps(fps, e)
         levels = [dict(q=self.q_of(e_cap * (e / e_cap) ** (i / n)), hold=f"{a.step_hold} s") for i in range(1, n)]
         levels.append(dict(q=self.q_of(e), hold=f"{a.hold} s"))
         # fill 0.5 s + inject <= 1 s (the device), then capture within capture_budget, hold 0.5 s, the steps
         duration = 1.5 + a.capture_budget + 0.5 + (n - 1) * a.step_hold + a.hold + 0.3
         ov = [f"duration={duration:.3f} s",
               f"{cam}.frame_rate={fps:g} Hz", f"{c}.frame_rate={fps:g} Hz", f"{c}.latency={T * 1e3:.6g} ms",
-              f"{c}.law={law}", f"{c}.capture_eT={a.capture_eT}", f"{c}.hold_time=0.5 s",
+              f"{c}.law={law}", f"{c}.capture_eT={capture_eT:g}", f"{c}.hold_time=0.5 s",
               f"{c}.model_gain_factor={1.0 / factor:.6g}",
               f"{c}.levels={json.dumps(levels)}", f"{cam}.fidelity={a.camera}",
               f"{c}.capture_timeout={a.capture_budget:g} s", f"{c}.stop_when_decided=1",
@@ -166,11 +228,12 @@ def case_held(case: dict, steps: int) -> bool:
         (case["levels_completed"] or 0) >= steps
 
 
-def nominal_max(points: list, steps: int) -> float:
+def nominal_max(points: list, steps: int | None) -> float:
     """Highest tested e held by the nominal-gain case alone (what the gain error costs): the
-    case of gain factor 1.0, wherever it sits among a point's cases."""
-    return max((p["e_per_s"] for p in points for c in p["cases"] if c["gain_factor"] == 1.0 and case_held(c, steps)),
-               default=0.0)
+    case of gain factor 1.0, wherever it sits among a point's cases (a point's own ``steps``
+    where it has them, else ``steps``)."""
+    return max((p["e_per_s"] for p in points for c in p["cases"]
+                if c["gain_factor"] == 1.0 and case_held(c, p.get("steps") or steps)), default=0.0)
 
 
 def _held(rec: dict, n_levels: int) -> bool:
@@ -184,7 +247,7 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
     plan = Plan(scenario, args)
     factors = args.gain_factors
     pool = cf.ProcessPoolExecutor(max_workers=args.workers) if args.workers > 1 else None
-    result = {"scenario": str(scenario), "hold_s": args.hold, "steps": args.steps, "gain_factors": factors,
+    result = {"scenario": str(scenario), "hold_s": args.hold, "steps": args.steps or "auto", "gain_factors": factors,
               "camera": args.camera, "fps": {}}
 
     def run_many(jobs):
@@ -207,15 +270,16 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
                     es = [lo * r ** (1 / 3), lo * r ** (2 / 3)]
                     t0 = time.perf_counter()
                     # the nominal case first; the gain-error cases only where it held
+                    ns = [plan.steps(fps, e) for e in es]
                     first = run_many([(fps, law, e, factors[0]) for e in es])
-                    more = [i for i, c in enumerate(first) if _held(c, args.steps)]
+                    more = [i for i, c in enumerate(first) if _held(c, ns[i])]
                     rest = iter(run_many([(fps, law, es[i], f) for i in more for f in factors[1:]]))
                     held = []
                     for i, e in enumerate(es):
                         cases = [first[i]] + ([next(rest) for _ in factors[1:]] if i in more else [])
-                        ok = len(cases) == len(factors) and all(_held(c, args.steps) for c in cases)
+                        ok = len(cases) == len(factors) and all(_held(c, ns[i]) for c in cases)
                         held.append(ok)
-                        points.append(dict(e_per_s=round(e, 3), held=ok, cases=[
+                        points.append(dict(e_per_s=round(e, 3), steps=ns[i], held=ok, cases=[
                             dict(gain_factor=f, **{k: c.get("outputs", {}).get(k) for k in OUTPUTS},
                                  run_status=c.get("status"), reason=c.get("reason", ""))
                             for f, c in zip(factors, cases)]))
@@ -227,10 +291,10 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
                     elif held[0]:
                         lo, hi, lo_ok = es[0], es[1], points[-2]
                     else:                    # below the bracket: search down to the capture e
-                        lo, hi = (args.capture_eT / T if lo_ok is None else lo), es[0]
+                        lo, hi = (plan.capture_eT(fps) / T if lo_ok is None else lo), es[0]
                 e_max = lo if lo_ok is not None else 0.0
                 entry = dict(e_max_per_s=round(e_max, 3), bracket_per_s=[round(lo, 3), round(hi, 3)],
-                             e_max_nominal_gain_per_s=nominal_max(points, args.steps),
+                             e_max_nominal_gain_per_s=nominal_max(points, None),
                              measured_e_per_s=None, rms_um=None, rms_half_um=None, points=points)
                 if lo_ok is not None:
                     nominal = lo_ok["cases"][0]
@@ -238,7 +302,7 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
                     entry["rms_um"] = nominal["position_error_rms_um"]
                     half = run_many([(fps, law, 0.5 * e_max, factors[0])])[0]
                     entry["rms_half_um"] = half.get("outputs", {}).get("position_error_rms_um") \
-                        if _held(half, args.steps) else None
+                        if _held(half, plan.steps(fps, 0.5 * e_max)) else None
                 row["laws"][law] = entry
                 log(f"  {fps:g} fps {law}: e_max {e_max:.1f} 1/s (bracket {lo:.1f}..{hi:.1f}), "
                     f"RMS at half {entry['rms_half_um']}")
@@ -355,7 +419,9 @@ def cmd_envelope(args) -> int:
         # every override must be valid before any run
         for fps in args.fps:
             for law in args.laws:
-                read_scenario(scenario, plan.overrides(fps, law, 2.0 * args.capture_eT * fps, 1.0))
+                lo, hi = plan.bracket(fps, law)
+                for e in (lo, hi):
+                    read_scenario(scenario, plan.overrides(fps, law, e, 1.0))
     except (ScenarioError, UnitError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -387,9 +453,11 @@ def register_cli(subparsers) -> None:
     p.add_argument("--laws", default="lqg", help="control laws, comma-separated (pid, lqr, lqg, robust, scheduled)")
     p.add_argument("--gain-factors", default="1.0,0.7,1.3", help="true / model plant gain cases, nominal first")
     p.add_argument("--hold", type=float, default=5.0, help="hold at the test level [s]")
-    p.add_argument("--steps", type=int, default=3, help="constant-level steps from capture to the test level")
+    p.add_argument("--steps", type=int, default=None, help="constant-level steps from capture to the test "
+                   "level (default: the fewest, at least 3, whose first step the valves can be biased for)")
     p.add_argument("--step-hold", type=float, default=0.4, help="hold of each intermediate step [s]")
-    p.add_argument("--capture-eT", type=float, default=0.3, help="capture at e T = this")
+    p.add_argument("--capture-eT", type=float, default=None, help="capture at e T = this (default 0.3 up to "
+                   "60 fps, 0.1 above)")
     p.add_argument("--capture-budget", type=float, default=3.0, help="device time from the end of the inject "
                    "allowed until capture [s] (capture_timeout)")
     p.add_argument("--junction-distance", default="1.5 mm", help="cell release distance from the centre "

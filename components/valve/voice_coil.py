@@ -50,6 +50,7 @@ components/data/drive_tue_dacs.yaml.  SI units throughout.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -147,9 +148,20 @@ class Actuator:
         return math.sqrt(max(self.max_coil_temperature - T_amb, 0.0) / (self.thermal_resistance * R))
 
 
+@functools.lru_cache(maxsize=16)
+def _parsed_yaml(path: str, mtime_ns: int) -> dict:
+    """A data file's parsed YAML, read once per content version (every valve's set-up reads
+    the catalogue and the drive file; the commissioning builds ~50 valves). Read-only."""
+    return yaml.safe_load(Path(path).read_text())
+
+
+def _read_yaml(path: Path) -> dict:
+    return _parsed_yaml(str(path.resolve()), path.stat().st_mtime_ns)
+
+
 def load_catalogue(path: str | Path | None = None) -> dict[str, Actuator]:
     path = Path(path) if path else DATA / "actuators.yaml"
-    raw = yaml.safe_load(path.read_text())["actuators"]
+    raw = _read_yaml(path)["actuators"]
     out = {}
     for name, d in raw.items():
         vals = {k: _si(v) for k, v in d.items() if k != "description"}
@@ -220,7 +232,7 @@ class Drive:
 
 def load_drive(path: str | Path | None = None, **overrides) -> Drive:
     path = Path(path) if path else DATA / "drive_tue_dacs.yaml"
-    raw = yaml.safe_load(path.read_text())
+    raw = _read_yaml(path)
     dac, amp = raw["dac"], raw["amplifier"]
     kw = dict(bits=int(_si(dac["bits"])), v_min=_si(dac["v_min"]), v_max=_si(dac["v_max"]),
               update_rate=_si(dac["update_rate"]), mode=str(_si(amp["mode"])),

@@ -27,7 +27,8 @@ for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
         points = sorted((p for e in entries for p in e["points"]), key=lambda p: p["e_per_s"])
         full = [p for p in points if set(merged["gain_factors"]) <= {c["gain_factor"] for c in p["cases"]}]
         # lost: a case that ran was lost (a point whose other cases did not run yet counts too)
-        lost = [p["e_per_s"] for p in points if any(not case_held(c, merged["steps"]) for c in p["cases"])]
+        lost = [p["e_per_s"] for p in points
+                if any(not case_held(c, p.get("steps") or merged["steps"]) for c in p["cases"])]
         held = [p for p in full if p["held"] and (not lost or p["e_per_s"] < min(lost))]
         best = held[-1] if held else None
         above = [e for e in lost if best is None or e > best["e_per_s"]]
