@@ -64,7 +64,7 @@ import yaml
 from cosim.component import DiscreteComponent, ParameterError
 from cosim.variables import input, output, parameter
 
-from components.camera import compiled_analysis, noise_model
+from components.camera import compiled_analysis, compiled_frame, noise_model
 from components.camera.centre_fit import CentreFitter
 from components.camera.image_analysis import Measurement, analyse, analysis_window
 from components.camera.optics import Objective
@@ -194,6 +194,7 @@ class Camera(DiscreteComponent):
             self.renderer.cached_map = True     # the cell's image from its cached profile
             self.prescan = Prescan(self.renderer)
             compiled_analysis.library()         # built or loaded at set-up, not in the first frame
+            compiled_frame.library()
             self.centre_fitter = CentreFitter(self.renderer) if p.centre_method == "fit" else None
         else:
             if p.centre_method != "contour":
@@ -314,7 +315,7 @@ class Camera(DiscreteComponent):
         rendered main job."""
         r = self.renderer
         frame = np.zeros((r.sensor.height, r.sensor.width), np.uint16)
-        frame[win] = r.digitise(r.expected(cell, win), self.rng)
+        frame[win] = r.window_frame(cell, win, self.rng)
         done = []
 
         def complete():

@@ -3,7 +3,8 @@
 One C call does, on the background-subtracted window g (H x W, float64), what the Python path
 does in ~30 numpy / scipy / scikit-image calls (steps 2-6 of the image_analysis docstring):
 
-- the background median (np.percentile of g[::2, ::2], linear interpolation) and the noise
+- the background median (np.percentile of g[::2, ::2], linear interpolation, its two order
+  statistics by selection, the values a sort gives) and the noise
   sigma_n^2 = <(g[i, j+1] - g[i, j])^2> / 2 over the even rows;
 - the separable Gaussian denoising as scipy.ndimage.correlate1d, axis 0 then 1, mode
   "reflect" (half-sample symmetric), in scipy's order for symmetric weights
@@ -61,18 +62,37 @@ SOURCE = r"""
 
 enum { FIT, NO_OBJECT, TOO_SMALL, EDGE, NO_CONTOUR, TIE, NO_MEMORY };
 
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
+/* the k-th smallest of v[0..n) by Hoare's selection (Wirth's form): afterwards
+   v[0..k) <= v[k] <= v[k+1..n) */
+static double select_kth(double *v, int n, int k) {
+  int l = 0, r = n - 1;
+  while (l < r) {
+    double x = v[k];
+    int i = l, j = r;
+    do {
+      while (v[i] < x) i++;
+      while (x < v[j]) j--;
+      if (i <= j) { double t = v[i]; v[i] = v[j]; v[j] = t; i++; j--; }
+    } while (i <= j);
+    if (j < k) l = i;
+    if (k < i) r = j;
+  }
+  return v[k];
 }
 
-/* np.percentile(v, q) (linear); sorts v */
+/* np.percentile(v, q) (linear): the two order statistics it interpolates, by selection (the
+   same values as a sort); reorders v */
 static double percentile(double *v, int n, double q) {
   double k = q / 100.0 * (n - 1);
   int i = (int)floor(k);
-  qsort(v, n, sizeof(double), cmp_double);
-  if (i >= n - 1) return v[n - 1];
-  return v[i] + (k - i) * (v[i + 1] - v[i]);
+  if (i >= n - 1) {
+    double m = v[0];
+    for (int j = 1; j < n; j++) if (v[j] > m) m = v[j];
+    return m;
+  }
+  double lo = select_kth(v, n, i), hi = v[i + 1];
+  for (int j = i + 2; j < n; j++) if (v[j] < hi) hi = v[j];
+  return lo + (k - i) * (hi - lo);
 }
 
 /* scipy.ndimage mode "reflect": d c b a | a b c d | d c b a */

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
+from components.camera import compiled_frame
 from components.camera.optics import Objective, bin_pixels, blur
 
 
@@ -202,13 +203,18 @@ class Renderer:
         if self.cached_map:
             rho, L, r0, r1, c0, c1 = self._patch(cell)
             if math.hypot(*L) <= self.p:
-                prof = self._profile
-                if prof is None or prof.boundary_shift(cell, rho) > self.map_tolerance * self.p:
-                    prof = self._profile = CellProfile(self, cell, rho)
-                C = prof.evaluate(self, cell, L, r0, r1, c0, c1)
+                C = self._cell_profile(cell, rho).evaluate(self, cell, L, r0, r1, c0, c1)
                 if C is not None:
                     return r0, c0, C
         return self.cell_map_direct(cell)
+
+    def _cell_profile(self, cell: CellState, rho: float) -> "CellProfile":
+        """The cached profile, rebuilt when ``cell``'s boundary lies more than ``map_tolerance``
+        px from its shape's."""
+        prof = self._profile
+        if prof is None or prof.boundary_shift(cell, rho) > self.map_tolerance * self.p:
+            prof = self._profile = CellProfile(self, cell, rho)
+        return prof
 
     def cell_map_direct(self, cell: CellState) -> tuple[int, int, np.ndarray]:
         """C_px on the patch by the image formation of the module docstring: the stain on the
@@ -308,6 +314,41 @@ class Renderer:
             return self.to_dn(N.reshape(Hb, Wb, b, b).swapaxes(1, 2).reshape(Hb * b, Wb * b)[:H, :W])
         return counts + S, pixels
 
+    def window_frame(self, cell: CellState | None, region: tuple[slice, slice], rng: np.random.Generator) -> np.ndarray:
+        """The DN pixels of ``region`` of a frame of ``cell``: ``digitise(expected(cell, region), rng)``
+        in distribution, made by one compiled call (components.camera.compiled_frame: the
+        cached profile's spline at the pixel centres, exact Poisson shot noise by inversion from
+        ``rng``'s bit generator, read noise from its normals, the ADC).  The cell's image comes
+        from numpy (:meth:`expected`) where the profile does not serve (no ``cached_map``, motion
+        over a pixel, a patch off the profile's grid); without a C compiler the whole frame is
+        :meth:`digitise`'s."""
+        lib = compiled_frame.library()
+        if lib is None:
+            return self.digitise(self.expected(cell, region), rng)
+        H, W = self._bg.shape
+        (ra, rb, _), (ca, cb, _) = region[0].indices(H), region[1].indices(W)
+        sc = self.scene
+        gain = self.p ** 2 * self.exposure * sc.phi_cell * (self.objective.na / 0.6) ** 2
+        fluorescent = sc.contrast == "fluorescent"
+        cell_patch = None
+        if cell is not None:
+            rho, L, r0, r1, c0, c1 = self._patch(cell)
+            if not (r1 <= ra or c1 <= ca or r0 >= rb or c0 >= cb):       # light_misses(cell, region)
+                if self.cached_map and math.hypot(*L) <= self.p:
+                    prof = self._cell_profile(cell, rho)
+                    m = int(math.ceil(math.hypot(*L) / prof.h)) if (L[0] or L[1]) else 0
+                    cell_patch = (r0, r1, c0, c1, prof, float(self.xc[c0]), float(self.yc[r0]), cell.x, cell.y,
+                                  L[0], L[1], m)
+                    out = compiled_frame.window_frame(lib, rng, (ra, ca, rb - ra, cb - ca), self._bg, self._illum,
+                                                      cell_patch, fluorescent, gain, sc.k_cell, self.sensor)
+                    if out is not None:
+                        return out[0]
+                E = self.expected(cell, region)           # numpy's expected image, the compiled sensor
+                return compiled_frame.window_frame(lib, rng, (0, 0) + E.shape, E, E, None, fluorescent, gain,
+                                                   sc.k_cell, self.sensor)[0]
+        return compiled_frame.window_frame(lib, rng, (ra, ca, rb - ra, cb - ca), self._bg, self._illum, None,
+                                           fluorescent, gain, sc.k_cell, self.sensor)[0]
+
     def render(self, cell: CellState | None, rng: np.random.Generator | None = None) -> np.ndarray:
         return self.digitise(self.expected(cell), rng)
 
@@ -381,9 +422,24 @@ class CellProfile:
 
     def evaluate(self, r: "Renderer", cell: CellState, L, r0, r1, c0, c1) -> np.ndarray | None:
         """C_px on rows r0..r1-1, columns c0..c1-1 of the ROI, motion L = (Lx, Ly) over the
-        exposure (None if the patch leaves the profile's grid).  The quadrature points' spline
-        weights are summed into one small kernel over coefficient offsets, applied to strided
+        exposure (None if the patch leaves the profile's grid): :meth:`kernel` applied to strided
         slices of the coefficients (pixel centres are s nodes apart)."""
+        k = self.kernel(r, cell, L, r0, r1, c0, c1)
+        if k is None:
+            return None
+        w0, u0, kernel = k
+        s, nr, nc = self.s, r1 - r0, c1 - c0
+        c = self.coef[w0:, u0:]
+        st0, st1 = c.strides          # view [dw, du, i, j] = coef[w0 + dw + s i, u0 + du + s j]
+        view = np.lib.stride_tricks.as_strided(c, (*kernel.shape, nr, nc), (st0, st1, s * st0, s * st1),
+                                               writeable=False)
+        return np.tensordot(kernel, view, axes=2)
+
+    def kernel(self, r: "Renderer", cell: CellState, L, r0, r1, c0, c1):
+        """(w0, u0, kernel): the quadrature points' spline weights summed into one small kernel
+        over coefficient offsets, C_px at pixel (r0 + i, c0 + j) being sum_{dw, du} kernel[dw, du]
+        coef[w0 + dw + s i, u0 + du + s j]; None if the patch rows r0..r1-1, columns c0..c1-1
+        leave the profile's grid."""
         Lx, Ly = L
         m = int(math.ceil(math.hypot(Lx, Ly) / self.h)) if (Lx or Ly) else 0
         taus = (0.0,) if m == 0 else [(j + g) / m - 0.5 for j in range(m) for g in _GAUSS2]
@@ -401,11 +457,7 @@ class CellProfile:
         N0, N1 = self.coef.shape
         if w0 < 0 or u0 < 0 or w0 + kernel.shape[0] + s * (nr - 1) > N0 or u0 + kernel.shape[1] + s * (nc - 1) > N1:
             return None
-        c = self.coef[w0:, u0:]
-        st0, st1 = c.strides          # view [dw, du, i, j] = coef[w0 + dw + s i, u0 + du + s j]
-        view = np.lib.stride_tricks.as_strided(c, (*kernel.shape, nr, nc), (st0, st1, s * st0, s * st1),
-                                               writeable=False)
-        return np.tensordot(kernel, view, axes=2)
+        return w0, u0, kernel
 
 
 def _binned(E: np.ndarray, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
