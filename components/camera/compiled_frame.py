@@ -173,11 +173,11 @@ static long poisson(bitgen_t *bg, double lam) {
 }
 
 /* counts[i] ~ Poisson(lam[i]); returns 0, or poisson's error */
-int poisson_draws(bitgen_t *bg, const double *lam, int n, double *counts) {
+int poisson_draws(bitgen_t *bg, const double *lam, int n, int64_t *counts) {
   for (int i = 0; i < n; i++) {
     long k = poisson(bg, lam[i]);
     if (k < 0) return (int)k;
-    counts[i] = (double)k;
+    counts[i] = k;
   }
   return 0;
 }
@@ -285,9 +285,9 @@ def _bitgen(rng: np.random.Generator) -> int:
 
 
 def poisson(lib, rng: np.random.Generator, lam: np.ndarray) -> np.ndarray:
-    """Exact Poisson counts of the means lam (float64 array) by the compiled sampler."""
+    """Exact Poisson counts (int64) of the means lam (float64 array) by the compiled sampler."""
     lam = np.ascontiguousarray(lam, dtype=float)
-    counts = np.empty(lam.shape)
+    counts = np.empty(lam.shape, np.int64)
     _check(lib.poisson_draws(_bitgen(rng), lam.ctypes.data, lam.size, counts.ctypes.data))
     return counts
 

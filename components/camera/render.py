@@ -288,7 +288,9 @@ class Renderer:
         Poisson count of the summed mean, and given it the counts are multinomial in proportion
         to E; the read noise of a bin is Normal(0, n sigma^2) over its n pixels, and given its
         sum S the pixels' are S/n + (w - mean w) with w iid Normal(0, sigma^2) (jointly iid
-        Normal(0, sigma^2) again).  Bins at a side the ROI does not fill hold fewer pixels.
+        Normal(0, sigma^2) again).  Bins at a side the ROI does not fill hold fewer pixels.  The
+        bins' Poisson counts are compiled_frame's exact sampler when it is built (numpy's
+        otherwise).
         ``E = None``: the cell-free frame (``expected(None)``), whose bin sums are made once.
         Returns (bin sums (rows, cols), pixels)."""
         if E is None:
@@ -299,7 +301,8 @@ class Renderer:
             Ep, lam, n = _binned(E, b)
         H, W = self._bg.shape if E is None else E.shape
         Hb, Wb = lam.shape
-        counts = rng.poisson(lam)
+        lib = compiled_frame.library()
+        counts = rng.poisson(lam) if lib is None else compiled_frame.poisson(lib, rng, lam)
         sigma = self.sensor.read_noise
         S = rng.normal(0.0, sigma * np.sqrt(n))
 
