@@ -289,8 +289,9 @@ class Renderer:
         to E; the read noise of a bin is Normal(0, n sigma^2) over its n pixels, and given its
         sum S the pixels' are S/n + (w - mean w) with w iid Normal(0, sigma^2) (jointly iid
         Normal(0, sigma^2) again).  Bins at a side the ROI does not fill hold fewer pixels.  The
-        bins' Poisson counts are compiled_frame's exact sampler when it is built (numpy's
-        otherwise).
+        bins' counts are numpy's: compiled_frame's table sampler was no faster on them (3840 bins
+        of 130-370 e-, ~240 tables: 180 against 200 us warm, slower than numpy interleaved with
+        other work, issue 14 s12c).
         ``E = None``: the cell-free frame (``expected(None)``), whose bin sums are made once.
         Returns (bin sums (rows, cols), pixels)."""
         if E is None:
@@ -301,8 +302,7 @@ class Renderer:
             Ep, lam, n = _binned(E, b)
         H, W = self._bg.shape if E is None else E.shape
         Hb, Wb = lam.shape
-        lib = compiled_frame.library()
-        counts = rng.poisson(lam) if lib is None else compiled_frame.poisson(lib, rng, lam)
+        counts = rng.poisson(lam)
         sigma = self.sensor.read_noise
         S = rng.normal(0.0, sigma * np.sqrt(n))
 
