@@ -109,7 +109,8 @@ def test_the_window_image_is_the_renderers_expected_image(contrast):
     gain = r.p ** 2 * r.exposure * sc.phi_cell * (r.objective.na / 0.6) ** 2
     served = 0
     for cell in _cells():
-        for win in ((slice(95, 146), slice(103, 154)), (slice(100, 130), slice(120, 170)), (slice(0, 30), slice(0, 40))):
+        for win in ((slice(95, 146), slice(103, 154)), (slice(100, 130), slice(120, 170)),
+                    (slice(0, 30), slice(0, 40))):
             ra, ca, H, W = win[0].start, win[1].start, win[0].stop - win[0].start, win[1].stop - win[1].start
             ref = r.expected(cell, win)
             rho, L, r0, r1, c0, c1 = r._patch(cell)

@@ -9,10 +9,10 @@ a frame (the renderer's equations, module docstring of components.camera.render)
       brightfield:  E = E_bg (1 - k_cell C_px),
 
   with C_px the cell's cached profile (render.CellProfile) at the pixel centres: the sum of the
-  frame's small kernel (the cubic B-spline weights of the motion's quadrature points, made by
-  CellProfile.kernel) against the spline coefficients at stride s, the same products as
-  CellProfile.evaluate's ``tensordot`` summed in another order (round-off; the operations of
-  Renderer.expected otherwise in its order).
+  frame's small kernel (the cubic B-spline weights of the motion's 2-point Gauss-Legendre
+  points, made here by CellProfile.kernel's operations in its order, so bit-equal) against the
+  spline coefficients at stride s: CellProfile.evaluate's ``tensordot`` products summed in
+  another order (round-off; Renderer.expected's operations otherwise in its order).
 - **Shot noise** K ~ Poisson(max(E, 0)), drawn exactly, by inversion, from the run's numpy
   Generator (its bit generator's ``next_double``, numpy's C interface
   ``BitGenerator.ctypes``), so a seed reproduces a run.  A sum of independent Poisson counts is
@@ -24,16 +24,20 @@ a frame (the renderer's equations, module docstring of components.camera.render)
   Poisson(16384) q times and Poisson(64 j), Poisson(n) each by one uniform u and the inverse
   of its tabulated CDF (the smallest k with u < F(k), a guide table of as many cells as the
   table has values: ~1-2 comparisons), Poisson(f) by sequential inversion from
-  P(0) = exp(-f) (one uniform, 1 + f comparisons on average).  A table holds the probabilities
-  of k = k_lo .. k_hi, where p(k) / p(mode) >= 1e-20 (mass left out < 1e-18), made by the
+  P(0) = exp(-f) (one uniform, 1 + f comparisons on average; exp(-f) as a table of
+  exp(-j / 256) times the Taylor series of the rest to its fifth power, error < 1e-17).  A
+  table holds the probabilities of k = k_lo .. k_hi, where p(k) / p(mode) >= 1e-20 (mass left
+  out < 1e-18), made by the
   recurrences p(k +- 1) = p(k) (n / (k + 1) or k / n) from the mode and normalised by their
   sum in long double (no lgamma: its cancellation error at large n would not matter either, it
   divides out); its last CDF value is set to 1, so the search always ends.  The CDF is exact
-  to a few ulp: the sampler is exact to the resolution of the uniform (2^-53), as numpy's own
+  to ~1e-15: the sampler is exact to the resolution of the uniform (2^-53), as numpy's own
   inversion for means below 10 is.  Tables are made the first time a mean needs them and kept
-  for the process (at most 1024 integer and 256 coarse means: ~8 MB in the worst case, a
-  fluorescent 60 fps window ~0.4 MB); the library is loaded with ctypes.PyDLL, so calls hold
-  the GIL and the lazily filled cache is never written by two threads.
+  for the process (at most 1024 integer and 241 coarse means: ~10 MB in the worst case, a
+  fluorescent 60 fps window's ~200 tables ~0.5 MB; they then miss the cache, which is why
+  the pre-scan's 3840 bins of 130-370 e- are left to numpy, Renderer.draw_binned); the
+  library is loaded with ctypes.PyDLL, so calls hold the GIL and the lazily filled cache is
+  never written by two threads.
 - **Read noise, full well and ADC**: N = clip(K + sigma_read z, 0, full_well), z the standard
   normals drawn by numpy before the call (``Generator.standard_normal``), and
   DN = clip(rint(N / g + offset), 0, 2^bits - 1), as Renderer.to_dn (rint: round half to
@@ -237,7 +241,8 @@ int window_frame(bitgen_t *bg, int H, int W, int ra, int ca, const double *bgE, 
   }
   for (int i = 0; i < H; i++) for (int j = 0; j < W; j++) E[i * W + j] = bgE[(ra + i) * stride + ca + j];
   if (have_cell) {
-    int rr0 = r0 > ra ? r0 : ra, rr1 = r1 < ra + H ? r1 : ra + H, cc0 = c0 > ca ? c0 : ca, cc1 = c1 < ca + W ? c1 : ca + W;
+    int rr0 = r0 > ra ? r0 : ra, rr1 = r1 < ra + H ? r1 : ra + H;
+    int cc0 = c0 > ca ? c0 : ca, cc1 = c1 < ca + W ? c1 : ca + W;
     for (int i = rr0; i < rr1; i++) for (int j = cc0; j < cc1; j++) {
       const double *c = coef + (long)(w0 + s * (i - r0)) * N1 + u0 + s * (j - c0);
       double acc = 0.0;
