@@ -20,7 +20,9 @@ a frame without a window (no cell found in the last) is first drawn as 4 x 4 bin
 made and analysed only if a bin excess could hold a cell (:class:`Prescan`: a cell-free frame
 then costs the bins' draws instead of the ROI's); the cell's expected image comes from its cached
 pixel-integrated profile (render.CellProfile: rebuilt when the shape moves its boundary by more
-than 3e-4 px, exact in position and motion).  ``ideal``: no image; the measurement is the truth at the
+than 3e-4 px, exact in position and motion); the window's expected image, shot noise (exact
+Poisson, from the seeded generator), read noise and ADC are one compiled call
+(render.Renderer.window_frame, components.camera.compiled_frame).  ``ideal``: no image; the measurement is the truth at the
 exposure midpoint plus the render mode's error, calibrated across D per objective / camera /
 contrast (components.camera.noise_model, components/data/camera_noise.json); the cell is found
 when its blurred outline lies inside the ROI.  In focus and in brightfield, the pixel-lattice part of the error
