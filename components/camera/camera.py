@@ -20,7 +20,9 @@ a frame without a window (no cell found in the last) is first drawn as 4 x 4 bin
 made and analysed only if a bin excess could hold a cell (:class:`Prescan`: a cell-free frame
 then costs the bins' draws instead of the ROI's); the cell's expected image comes from its cached
 pixel-integrated profile (render.CellProfile: rebuilt when the shape moves its boundary by more
-than 3e-4 px, exact in position and motion).  ``ideal``: no image; the measurement is the truth at the
+than 3e-4 px, exact in position and motion); the window's expected image, shot noise (exact
+Poisson, from the seeded generator), read noise and ADC are one compiled call
+(render.Renderer.window_frame, components.camera.compiled_frame).  ``ideal``: no image; the measurement is the truth at the
 exposure midpoint plus the render mode's error, calibrated across D per objective / camera /
 contrast (components.camera.noise_model, components/data/camera_noise.json); the cell is found
 when its blurred outline lies inside the ROI.  In focus and in brightfield, the pixel-lattice part of the error
@@ -64,7 +66,7 @@ import yaml
 from cosim.component import DiscreteComponent, ParameterError
 from cosim.variables import input, output, parameter
 
-from components.camera import compiled_analysis, noise_model
+from components.camera import compiled_analysis, compiled_frame, noise_model
 from components.camera.centre_fit import CentreFitter
 from components.camera.image_analysis import Measurement, analyse, analysis_window
 from components.camera.optics import Objective
@@ -194,6 +196,7 @@ class Camera(DiscreteComponent):
             self.renderer.cached_map = True     # the cell's image from its cached profile
             self.prescan = Prescan(self.renderer)
             compiled_analysis.library()         # built or loaded at set-up, not in the first frame
+            compiled_frame.library()
             self.centre_fitter = CentreFitter(self.renderer) if p.centre_method == "fit" else None
         else:
             if p.centre_method != "contour":
@@ -314,7 +317,7 @@ class Camera(DiscreteComponent):
         rendered main job."""
         r = self.renderer
         frame = np.zeros((r.sensor.height, r.sensor.width), np.uint16)
-        frame[win] = r.digitise(r.expected(cell, win), self.rng)
+        frame[win] = r.window_frame(cell, win, self.rng)
         done = []
 
         def complete():
