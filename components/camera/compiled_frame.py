@@ -44,7 +44,7 @@ a frame (the renderer's equations, module docstring of components.camera.render)
   even, the default rounding mode).
 
 The draws differ from Renderer.digitise's (numpy's PTRS for means >= 10) but come from the same
-distribution: tests/test_compiled_frame.py checks the counts' mean, variance and a chi-square
+distribution: tests/test_camera_compiled_frame.py checks the counts' mean, variance and a chi-square
 goodness of fit against Poisson over the window's range of means, and the expected image
 against Renderer.expected to round-off.  Built and cached by
 ``cosim.masters.compiled_rodas.shared_library`` (content hash of the source and the command).
