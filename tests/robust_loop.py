@@ -9,12 +9,13 @@ from components.control.gain_margin_bound import sampled_plant
 from components.control.robust_law import RobustLaw, controller_polynomials
 
 
-def robust_loop_radius(rows, T, e, k, lags):
+def robust_loop_radius(rows, T, e, k, lags, latency=None):
     """Spectral radius of the loop at e (the schedule ``rows`` interpolated by RobustLaw), frame
-    period T, true gain k x the model's (G = 1):
+    period T, the position a frame shows ``latency`` old when its command acts (default T),
+    true gain k x the model's (G = 1):
     X = (z, y_{k-1}.., s_{k-1}..), y_k = H z_k, s_k = -N.(y_k, y_{k-1}..) - D[1:].s_past."""
     A, B = saddle_actuator_model(e, 1.0, lags)
-    F, Gu, H = sampled_plant(A, B, T, T)
+    F, Gu, H = sampled_plant(A, B, T, T if latency is None else latency)
     N, D = controller_polynomials(RobustLaw(rows).coefficients(e))
     n, ny, ns = F.shape[0], len(N) - 1, len(D) - 1
     srow = np.zeros(n + ny + ns)                    # s_k as a row on X

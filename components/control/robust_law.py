@@ -36,16 +36,18 @@ damped poles at the interval's ends, 6 um RMS at k = 0.7 in a 0.3 um noise linea
 e T 0.75, 1.5 um at k = 1) subject to
 
 * robust stability: the spectral radius (largest |z| root) of chi_k below ``rho`` (0.99) for every
-  k of a grid on [k_lo, k_hi] (default 0.7..1.3, 13 points; the final design's exact
-  interval is then computed from the unit-circle crossings, :func:`gain_interval`);
+  k of a grid on [k_lo, k_hi] (default 0.7..1.3, 25 points), and the design's exact interval,
+  from the unit-circle crossings (:func:`gain_interval`), containing [k_lo, k_hi];
 * the command limit: 3 sigma ||C/(1+kPC)||_2 / |G| below delta_max (worst k) (noise alone must not
-  saturate the command).
+  saturate the command), sigma the centroid noise ``sigma_command`` (``cosim tune-controller
+  --robust-noise``: 0.1 um, 2.8x the 36 nm the rendered camera's contour centre measures at
+  60 fps, scenarios/results/measurement/s11e_centre_noise.md).
 
 Search: scipy Nelder-Mead on the penalised cost (infeasible designs cost 100 + the worst
-radius, so the search first finds a robustly stable one), multi-start (the start and
-``starts`` random perturbations of it; one when continuing from a feasible design) and by
-continuation in e T: each e starts from the
-design at the previous e, from a low-e PI start.  Why not CasADi/IPOPT: the constraint is
+radius, so the search first finds a robustly stable one), restarted from its end, multi-start
+(``starts`` random perturbations of the best; one when continuing from a feasible design) and
+by continuation in e T: each e starts from the design at the previous e (from a low-e PI start),
+and where that is infeasible the step is halved and retried (:func:`schedule`).  Why not CasADi/IPOPT: the constraint is
 a spectral radius of polynomials of degree ~9 (non-smooth where roots coalesce, which is
 where the minimax optimum sits); derivative-free search over 2 n + 1 (7 at order 3) coefficients at ~1 ms per
 evaluation is cheap and does not need smooth constraints.  The search is local: the result
@@ -173,12 +175,21 @@ def pi_start(eT: float, order: int = ORDER) -> np.ndarray:
 
 
 def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.99, init=None,
-           starts: int = 2, seed: int = 0, order: int = ORDER) -> dict:
+           starts: int = 2, seed: int = 0, order: int = ORDER, sigma_command: float | None = None,
+           n_k: int = 25, maxfev: int = 3000) -> dict:
     """The least-noise robust controller at one e (see the module docstring); ``init`` of a
-    lower order is padded with zeros (the same controller) to ``order``."""
+    lower order is padded with zeros (the same controller) to ``order``.
+
+    ``sigma_command``: the centroid noise of the command-limit constraint [m] (default
+    d.sigma_meas); ``n_k``: points of the stability grid on k_range.  Search: Nelder-Mead
+    from ``init`` (or the PI start), restarted once from its end (a restarted simplex leaves
+    the collapsed one's stall), then ``starts`` random perturbations of the best (one when
+    ``init`` gives a feasible design).  ``feasible``: stable on the grid with radius < rho AND
+    the exact interval (:func:`gain_interval`) contains k_range."""
     plant = plant_polynomials(d)
-    ks = np.linspace(k_range[0], k_range[1], 13)
+    ks = np.linspace(k_range[0], k_range[1], n_k)
     G = abs(d.plant_gain)
+    sigma_c = d.sigma_meas if sigma_command is None else sigma_command
 
     def worst_gains(p):
         g = [noise_gains(plant, p, k) for k in (k_range[0], 1.0, k_range[1])]
@@ -189,12 +200,15 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
         if worst >= rho:
             return 100.0 + worst
         gx, gs = worst_gains(p)
-        excess = max(0.0, 3.0 * d.sigma_meas * gs / G / delta_max - 1.0)
+        excess = max(0.0, 3.0 * sigma_c * gs / G / delta_max - 1.0)
         return math.log(gx) + 10.0 * excess
 
     p0 = pi_start(d.strain_rate * d.frame_period, order) if init is None else pad(init, order)
-    nm = dict(method="Nelder-Mead", options=dict(maxfev=1200, xatol=1e-7, fatol=1e-8, adaptive=True))
+    nm = dict(method="Nelder-Mead", options=dict(maxfev=maxfev, xatol=1e-7, fatol=1e-8, adaptive=True))
     best = minimize(cost, p0, **nm)
+    r = minimize(cost, best.x, **nm)
+    if r.fun < best.fun:
+        best = r
     rng = np.random.default_rng(seed)
     for _ in range(starts if init is None or best.fun >= 100.0 else 1):
         r = minimize(cost, best.x * (1.0 + 0.1 * rng.standard_normal(best.x.size)), **nm)
@@ -202,10 +216,12 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
             best = r
     p = best.x
     gx, gs = worst_gains(p)
-    return dict(coefficients=[float(v) for v in p], feasible=bool(best.fun < 100.0),
+    k1, k2 = gain_interval(plant, p)
+    return dict(coefficients=[float(v) for v in p],
+                feasible=bool(best.fun < 100.0 and k1 <= k_range[0] and k2 >= k_range[1]),
                 radius=float(np.max(radii(plant, p, ks))), noise_gain=gx,
-                x_rms=d.sigma_meas * gx, u_rms=d.sigma_meas * gs / G,
-                gain_interval=[round(v, 4) for v in gain_interval(plant, p)])
+                x_rms=sigma_c * gx, u_rms=sigma_c * gs / G,
+                gain_interval=[round(k1, 4), round(k2, 4)])
 
 
 def pad(p, order: int) -> np.ndarray:
@@ -226,27 +242,41 @@ def interval_at(d: PlantDesign, rows) -> tuple[float, float]:
 
 
 def schedule(d: PlantDesign, delta_max: float, e_lo: float, e_top: float, n: int = 14, gain_at=None,
-             k_range=(0.7, 1.3), log=print, depth: int = 3, order: int = ORDER) -> list:
-    """Designs on a grid of e uniform in [e_lo, e_top] by continuation (plant gain
-    ``gain_at(e)``; uniform in e, not log e: the designs change fastest near the top), then
-    rows inserted where the interpolated design's gain interval misses k_range at an
-    interval's log-midpoint (``depth`` passes).  A design unstable even at the model's gain
-    (beyond what the search reaches) ends the grid."""
+             k_range=(0.7, 1.3), log=print, depth: int = 3, order: int = ORDER, sigma_command: float | None = None,
+             halvings: int = 5) -> list:
+    """Designs from e_lo to e_top by continuation in e (plant gain ``gain_at(e)``): steps of
+    (e_top - e_lo) / (n - 1), each design started from the previous row's; where the design
+    at the next e is not feasible (:func:`design`: robustly stable on k_range, its exact
+    interval containing it) the step is halved and the e retried from the last feasible row,
+    up to ``halvings`` times, after which the grid ends at that row (the top the search
+    reaches); after a feasible step the step grows back by 1.5x.  Then rows are inserted where
+    the interpolated design's gain interval misses k_range at an interval's log-midpoint
+    (``depth`` passes, each new row started from the interval's lower row and kept only if
+    feasible)."""
     at = lambda e: d.with_(strain_rate=float(e), plant_gain=(gain_at(e) if gain_at else d.plant_gain))
-    rows, init = [], None
 
     def row(e, init):
-        r = design(at(e), delta_max, k_range, init=init, order=order)
+        r = design(at(e), delta_max, k_range, init=init, order=order, sigma_command=sigma_command)
         log(f"  robust e = {e:8.2f} 1/s (e T {e * d.frame_period:.3f}): noise gain {r['noise_gain']:.3f}, "
             f"gain interval {r['gain_interval']}, u_rms {r['u_rms']:.3g} V, feasible {r['feasible']}")
         return dict(strain_rate=round(float(e), 4), **r)
 
-    for e in np.linspace(e_lo, e_top, n):
-        r = row(e, init)
-        if math.isnan(r["gain_interval"][0]):
+    step0 = (e_top - e_lo) / max(n - 1, 1)
+    rows, step, e = [], step0, e_lo
+    while True:
+        r = row(e, rows[-1]["coefficients"] if rows else None)
+        if r["feasible"]:
+            rows.append(r)
+            if e >= e_top:
+                break
+            step = min(step0, 1.5 * step)
+            e = min(e + step, e_top)
+            continue
+        if not rows or step < step0 / 2 ** (halvings - 0.5):
+            log(f"  robust e = {e:8.2f} 1/s: no feasible design {step:.3g} 1/s above the last row: grid ends")
             break
-        rows.append(r)
-        init = r["coefficients"]
+        step *= 0.5
+        e = rows[-1]["strain_rate"] + step
     for _ in range(depth):
         added = []
         for lo, hi in zip(rows[:-1], rows[1:]):
@@ -255,12 +285,29 @@ def schedule(d: PlantDesign, delta_max: float, e_lo: float, e_top: float, n: int
             if not (k1 <= k_range[0] and k2 >= k_range[1]):
                 log(f"  robust e = {e_mid:8.2f} 1/s: interpolated interval [{k1:.3f}, {k2:.3f}]: row added")
                 r = row(e_mid, lo["coefficients"])
-                if not math.isnan(r["gain_interval"][0]):
+                if r["feasible"]:
                     added.append(r)
         if not added:
             break
         rows = sorted(rows + added, key=lambda r: r["strain_rate"])
     return rows
+
+
+def robust_top(d: PlantDesign, rows, k_range=(0.7, 1.3), gain_at=None) -> float:
+    """The schedule's robust limit: the highest row e such that every row up to it is feasible
+    and the interpolated design at every log-midpoint below it holds k_range."""
+    at = lambda e: d.with_(strain_rate=float(e), plant_gain=(gain_at(e) if gain_at else d.plant_gain))
+    rows = sorted(rows, key=lambda r: r["strain_rate"])
+    top = 0.0
+    for i, r in enumerate(rows):
+        if not r["feasible"]:
+            break
+        if i:
+            k1, k2 = interval_at(at(math.sqrt(rows[i - 1]["strain_rate"] * r["strain_rate"])), rows)
+            if not (k1 <= k_range[0] and k2 >= k_range[1]):
+                break
+        top = r["strain_rate"]
+    return top
 
 
 class RobustLaw:

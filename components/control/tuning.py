@@ -415,7 +415,43 @@ _UNITS = dict(frame_rate="Hz", latency="s", plant_gain="m/V", tau_valve="s", tau
               sigma_meas="m", q_position="m^2/s", q_bias="m^2/s")
 
 
-def design_from_scenario(path: Path) -> tuple[PlantDesign, str, dict]:
+def measurement_latency(frame_period: float, exposure: float, camera_latency: float = 0.0) -> float:
+    """Age of the position a frame shows when the law acts on it [s]: the camera delivers frame
+    k (exposed over [t_k, t_k + t_exp]) at t_k + L, L = max(camera latency or one frame period,
+    t_exp) (:mod:`components.camera.camera`), and the position it reports is the one at the
+    exposure midpoint, so the delay from measurement to actuation is L - t_exp / 2 (15.67 ms at
+    60 fps with the bench camera's 2 ms exposure, not T)."""
+    if not 0.0 <= exposure <= frame_period * (1.0 + 1e-12):
+        raise ValueError(f"exposure {exposure:g} s outside [0, frame period {frame_period:g} s]")
+    return max(camera_latency or frame_period, exposure) - 0.5 * exposure
+
+
+def camera_timing(sc: dict) -> dict | None:
+    """(frame_rate [Hz], exposure [s], latency [s], 0 = one frame) of the scenario's camera, the
+    camera catalogue's values where its parameters leave them at 0; None without a camera."""
+    from cosim.units import parse_quantity
+
+    from components.camera.camera import load_catalogue
+
+    for comp in (sc.get("components") or {}).values():
+        if str(comp.get("type", "")).endswith("camera:Camera"):
+            p = comp.get("parameters") or {}
+            cam = load_catalogue()["cameras"][p.get("camera", "bench_60fps")]
+            val = lambda key, unit: (float(p[key]) if isinstance(p.get(key), (int, float))
+                                     else parse_quantity(str(p[key]), unit)) if key in p else 0.0
+            return dict(frame_rate=val("frame_rate", "1/s") or float(cam["frame_rate"]),
+                        exposure=val("exposure", "s") or float(cam["exposure"]),
+                        latency=val("latency", "s") or float(cam["latency"] or 0.0))
+    return None
+
+
+def design_from_scenario(path: Path, frame_rate: float | None = None,
+                         exposure: float | None = None) -> tuple[PlantDesign, str, dict]:
+    """The design plant of the scenario's TrackerController; its latency is the camera's
+    :func:`measurement_latency` (frame period, exposure and latency of the scenario's camera,
+    so the design and the device cannot disagree), the controller's ``latency`` parameter only
+    without a camera.  ``frame_rate`` / ``exposure`` override the scenario's (the camera's
+    latency is then one frame period at that rate)."""
     from cosim.units import parse_quantity
 
     from cosim.scenario import read_scenario
@@ -431,8 +467,15 @@ def design_from_scenario(path: Path) -> tuple[PlantDesign, str, dict]:
         if key in params:
             v = params[key]
             kw[key] = float(v) if isinstance(v, (int, float)) else parse_quantity(str(v), unit)
-    fps = kw.pop("frame_rate", 60.0)
-    kw.setdefault("latency", 1.0 / fps)
+    fps = frame_rate or kw.pop("frame_rate", 60.0)
+    kw.pop("frame_rate", None)
+    cam = camera_timing(sc)
+    if cam is not None:
+        same_rate = frame_rate is None or abs(frame_rate - cam["frame_rate"]) < 1e-9 * frame_rate
+        kw["latency"] = measurement_latency(1.0 / fps, cam["exposure"] if exposure is None else exposure,
+                                            cam["latency"] if same_rate else 0.0)
+    elif exposure is not None or frame_rate is not None or "latency" not in kw:
+        kw["latency"] = measurement_latency(1.0 / fps, exposure or 0.0)
     return PlantDesign(frame_period=1.0 / fps, **kw), sc.get("name", Path(path).stem), params
 
 
@@ -596,22 +639,19 @@ def tune(design: PlantDesign, gain_factors=GAIN_FACTORS, e_grid=None, log=print,
 
 
 def robust_schedule(design: PlantDesign, delta_max: float, gain_factors=GAIN_FACTORS, gain_at=None,
-                    eT_range=(0.1, 0.87), n: int = 10, log=print, order: int = 3) -> dict:
+                    eT_range=(0.1, 0.87), n: int = 10, log=print, order: int = 3,
+                    sigma_command: float | None = None) -> dict:
     """The robust law's schedule at the design's frame rate (:func:`components.control.robust_law.schedule`,
-    e T in ``eT_range``, holding [min, max] of the gain factors) and its robust limit: the
-    highest row whose own design and interpolated midpoints below it hold the interval."""
-    from components.control.robust_law import schedule
+    e T in ``eT_range``, holding [min, max] of the gain factors, the command-limit constraint at
+    the centroid noise ``sigma_command``) and its robust limit
+    (:func:`components.control.robust_law.robust_top`)."""
+    from components.control.robust_law import robust_top, schedule
 
     T = design.frame_period
     k = (min(gain_factors), max(gain_factors))
     rows = schedule(design, delta_max, eT_range[0] / T, eT_range[1] / T, n=n, gain_at=gain_at, k_range=k, log=log,
-                    order=order)
-    top = 0.0
-    for r in rows:
-        if not (r["feasible"] and r["gain_interval"][0] <= k[0] and r["gain_interval"][1] >= k[1]):
-            break
-        top = r["strain_rate"]
-    return dict(rows=rows, max_strain_rate=top)
+                    order=order, sigma_command=sigma_command)
+    return dict(rows=rows, max_strain_rate=robust_top(design, rows, k, gain_at))
 
 
 def _run_robust(args, design, name, params, delta_max, factors) -> int:
@@ -619,13 +659,18 @@ def _run_robust(args, design, name, params, delta_max, factors) -> int:
     from components.control.design_plant import gain_schedule
 
     fps = 1.0 / design.frame_period
-    print(f"tune-controller {name} --law robust: {fps:g} fps, d = {design.latency * 1e3:.2f} ms, gain factors {factors}")
+    print(f"tune-controller {name} --law robust: {fps:g} fps, d = {design.latency * 1e3:.3f} ms (the frame's age at "
+          f"actuation), order {args.robust_order}, command noise {args.robust_noise * 1e9:.0f} nm, gain factors {factors}")
     res = robust_schedule(design, delta_max, factors, gain_schedule(params.get("plant_gain_schedule"), design.plant_gain),
-                          eT_range=(args.robust_eT_lo, args.robust_eT_top), n=args.robust_rows, order=args.robust_order)
+                          eT_range=(args.robust_eT_lo, args.robust_eT_top), n=args.robust_rows, order=args.robust_order,
+                          sigma_command=args.robust_noise)
     out = Path(args.out) if args.out else Path(args.scenario).resolve().parent / "tuned" / f"{name}.yaml"
     doc = yaml.safe_load(out.read_text()) if out.is_file() else dict(scenario=str(args.scenario))
     ctrl = doc.setdefault("controller", {})
     ctrl.setdefault("robust_schedules", {})[f"{fps:g}"] = res["rows"]
+    ctrl.setdefault("robust_design", {})[f"{fps:g}"] = dict(
+        latency=float(design.latency), sigma_command=float(args.robust_noise), order=int(args.robust_order),
+        gain_factors=[min(factors), max(factors)], delta_max=float(delta_max))
     doc.setdefault("limits", {}).setdefault("robust_max_strain_rate", {})[f"{fps:g}"] = round(res["max_strain_rate"], 3)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(yaml.safe_dump(doc, sort_keys=False))
@@ -646,10 +691,12 @@ def run(args) -> int:
     if not 1 <= args.robust_order <= 8:
         print(f"error: --robust-order = {args.robust_order}: 1 to 8", file=sys.stderr)
         return 2
-    design, name, params = design_from_scenario(Path(args.scenario))
+    try:
+        design, name, params = design_from_scenario(Path(args.scenario), args.frame_rate, args.exposure)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     delta_max = parse_quantity(str(params.get("delta_max", "2 V")), "V")
-    if args.frame_rate:
-        design = design.with_(frame_period=1.0 / args.frame_rate, latency=1.0 / args.frame_rate)
     try:
         factors = tuple(float(v) for v in args.gain_factors.split(","))
     except ValueError:
@@ -697,13 +744,14 @@ def run(args) -> int:
 def _keep_robust_keys(out: Path, doc: dict) -> None:
     """Carry the robust law's keys of an existing tuned file into the LQG tuner's new one.
 
-    ``--law robust`` owns ``controller.robust_schedules``, ``controller.robust_above`` (the
+    ``--law robust`` owns ``controller.robust_schedules``, ``controller.robust_design`` (the
+    latency, command noise and order each frame rate's rows were designed with), ``controller.robust_above`` (the
     scheduled law's switch) and ``limits.robust_max_strain_rate``; the LQG tuning rewrites the
     rest of the file and must not drop them."""
     if not out.is_file():
         return
     old = yaml.safe_load(out.read_text()) or {}
-    for section, keys in (("controller", ("robust_schedules", "robust_above")), ("limits", ("robust_max_strain_rate",))):
+    for section, keys in (("controller", ("robust_schedules", "robust_design", "robust_above")), ("limits", ("robust_max_strain_rate",))):
         for key in keys:
             if key in (old.get(section) or {}):
                 doc[section][key] = old[section][key]
@@ -713,6 +761,8 @@ def register_cli(subparsers) -> None:
     p = subparsers.add_parser("tune-controller", help="tune the tracker-controller on the linearised plant (CasADi)")
     p.add_argument("scenario", help="scenario YAML with a components.control.controller:TrackerController")
     p.add_argument("--frame-rate", type=float, default=None, help="override the camera frame rate [Hz]")
+    p.add_argument("--exposure", type=float, default=None, help="override the camera's exposure [s] (the design "
+                   "latency is the frame's age at actuation, latency - exposure / 2)")
     p.add_argument("--out", default=None, help="output YAML (default: scenarios/tuned/<name>.yaml)")
     p.add_argument("--no-limits", action="store_true", help="skip the frame-rate table")
     p.add_argument("--gain-factors", default=",".join(f"{f:g}" for f in GAIN_FACTORS),
@@ -723,6 +773,8 @@ def register_cli(subparsers) -> None:
     p.add_argument("--robust-eT-lo", type=float, default=0.1, help="robust schedule: lowest e T")
     p.add_argument("--robust-eT-top", type=float, default=0.87, help="robust schedule: highest e T")
     p.add_argument("--robust-order", type=int, default=3, help="robust law: order n of N and of D/(1 - lam)")
+    p.add_argument("--robust-noise", type=float, default=0.1e-6, help="robust schedule: centroid noise [m] of the "
+                   "command-limit constraint (0.1 um: 2.8x the rendered camera's measured 36 nm)")
     p.add_argument("--robust-rows", type=int, default=10, help="robust schedule: designs on the e grid (continuation "
                    "steps; more rows, smaller steps)")
     p.set_defaults(func=run)
