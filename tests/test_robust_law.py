@@ -1,9 +1,12 @@
 """The robust fixed-order law (issue 16): margins, anti-windup, the committed schedule.
 
 * the committed 60 fps schedule, as the device's RobustLaw interpolates it, closed around the
-  exactly sampled delayed plant in state space (not the design's polynomials), is stable for
-  the true/model gain 0.7 and 1.3 at every row it calls robust and at every log-midpoint
-  between them (the interpolated design), and unstable just outside its computed interval;
+  exactly sampled delayed plant in state space (not the design's polynomials) with the delay
+  the device's frames have (T - t_exp / 2: the camera reports the exposure midpoint, the
+  command acts at the next frame; t_exp from the camera catalogue), is stable for the
+  true/model gain 0.7 and 1.3 at every row up to its robust limit and at every log-midpoint
+  between them (the interpolated design), unstable just outside its computed interval, and
+  not robust at the top with the delay T it was designed for before session 12;
 * in closed loop with the TrackerController on the linear delayed saddle, the robust law
   holds the gain factors 0.7 and 1.3 at e T = 0.7 (42 1/s at 60 fps), where the shipped
   LQG schedule loses one of them;
@@ -30,6 +33,9 @@ from robust_loop import robust_loop_radius
 ROOT = Path(__file__).resolve().parents[1]
 TUNED = ROOT / "scenarios" / "tuned" / "hold_and_ramp.yaml"
 T = 1.0 / 60.0
+EXPOSURE = float(yaml.safe_load((ROOT / "components" / "data" / "cameras.yaml").read_text())
+                 ["cameras"]["bench_60fps"]["exposure"])
+D = T - 0.5 * EXPOSURE  # the age of the position a frame shows when its command acts (15.67 ms)
 G = -1.87e-4            # the commissioned gain's order at the 60 fps levels [m/V]
 LAGS = (1.07e-4,)       # the commissioned valve lag [s]
 
@@ -38,27 +44,30 @@ def _rows(fps="60"):
     return yaml.safe_load(TUNED.read_text())["controller"]["robust_schedules"][fps]
 
 
-def _radius(rows, e, k):
+def _radius(rows, e, k, latency=D):
     """Spectral radius of the closed loop the device runs at e at 60 fps (tests/robust_loop.py)."""
-    return robust_loop_radius(rows, T, e, k, LAGS)
+    return robust_loop_radius(rows, T, e, k, LAGS, latency)
 
 
 def test_the_schedule_holds_the_gain_interval_at_its_rows_and_between_them():
-    rows = [r for r in _rows() if r["feasible"]]
-    assert rows[-1]["strain_rate"] * T > 0.84         # robust rows reach e T 0.845 (the LQG schedule: 0.58)
-    es = [r["strain_rate"] for r in rows]
+    top = float(yaml.safe_load(TUNED.read_text())["limits"]["robust_max_strain_rate"]["60"])
+    rows = _rows()
+    assert top * T > 0.84                              # robust rows reach e T 0.845 (the LQG schedule: 0.58)
+    es = [r["strain_rate"] for r in rows if r["strain_rate"] <= top]
     es += [math.sqrt(a * b) for a, b in zip(es[:-1], es[1:])]
     for e in es:
         for k in (0.7, 1.3):
             assert _radius(rows, e, k) < 1.0, (e, k)
     # the test can fail: just outside the interval the same recursion diverges
     r = rows[len(rows) // 2]
-    lo, hi = gain_interval(plant_polynomials(PlantDesign(strain_rate=r["strain_rate"], frame_period=T, latency=T,
+    lo, hi = gain_interval(plant_polynomials(PlantDesign(strain_rate=r["strain_rate"], frame_period=T, latency=D,
                                                          tau_valve=LAGS[0], tau_hydraulic=0.0)),
                            r["coefficients"])
     assert 0.6 < lo <= 0.7 and 1.3 <= hi < 2.0
     assert _radius(rows, r["strain_rate"], 0.97 * lo) > 1.0
     assert _radius(rows, r["strain_rate"], 1.03 * hi) > 1.0
+    # and with the delay of a whole frame the same rows lose the 1.3 case near the top (47-50 1/s)
+    assert any(_radius(rows, e, 1.3, latency=T) > 1.0 for e in (47.0, 48.5, 50.0))
 
 
 def _controller(law, **kw):
@@ -72,8 +81,8 @@ def _controller(law, **kw):
 @pytest.mark.slow
 def test_the_robust_law_holds_both_gain_cases_where_the_lqg_cannot():
     e = 0.7 / T                                              # 42 1/s at 60 fps
-    run = lambda law, f: simulate_linear_loop(_controller(law), e, 5.0, plant_gain=f * G, lags=LAGS,
-                                              x0=2.1e-6, y0=1e-6, offset=2e-6, sigma=0.3e-6, seed=3)
+    run = lambda law, f: simulate_linear_loop(_controller(law), e, 5.0, plant_gain=f * G, lags=LAGS, latency=D,
+                                              substeps=50, x0=2.1e-6, y0=1e-6, offset=2e-6, sigma=0.3e-6, seed=3)
     for f in (0.7, 1.3):
         r = run("robust", f)
         assert not r["lost"].any(), f
@@ -93,8 +102,8 @@ def _ramp(t, t_up=2.0):
 
 def _through_the_switch(law, f, sigma, duration=6.0, t_up=2.0):
     ramp = lambda t: _ramp(t, t_up)
-    r = simulate_linear_loop(_controller(law), ramp, duration, plant_gain=f * G, lags=LAGS, x0=2.1e-6, y0=1e-6,
-                             offset=2e-6, sigma=sigma, seed=3)
+    r = simulate_linear_loop(_controller(law), ramp, duration, plant_gain=f * G, lags=LAGS, latency=D, substeps=50,
+                             x0=2.1e-6, y0=1e-6, offset=2e-6, sigma=sigma, seed=3)
     k = int(np.argmax([ramp(t) >= E_SWITCH for t in r["t"] - T]))       # the first frame the robust law commands
     return r, k
 
@@ -156,20 +165,22 @@ def test_the_law_has_no_state_to_wind_up():
 
 
 def test_a_lower_order_row_padded_with_zeros_is_the_same_controller():
-    # the 60 fps schedule mixes order-3 rows (padded to the top rows' order) with higher ones
-    rows = [r for r in _rows() if len(r["coefficients"]) == 7][:3]
+    # a schedule may mix order-3 rows (padded to the top rows' order) with higher ones
+    rows = [r for r in _rows("15") if len(r["coefficients"]) == 7][:3]
+    assert len(rows) == 3
     padded = [dict(r, coefficients=list(pad(r["coefficients"], 5))) for r in rows]
     a, b = RobustLaw(rows), RobustLaw(padded)
     assert b.table.shape[1] == 11
     rng = np.random.default_rng(0)
     for y in 1e-6 * rng.standard_normal(40):
-        ua, ub = a.command(y, 12.0, 1e-6), b.command(y, 12.0, 1e-6)
+        ua, ub = a.command(y, 3.0, 1e-6), b.command(y, 3.0, 1e-6)
         assert ua == pytest.approx(ub, rel=1e-12, abs=1e-18)
         a.applied(ua)
         b.applied(ub)
-    # and the committed schedule runs from its order-3 rows (padded) into its order-5 rows
-    law = RobustLaw(_rows())
-    for e in (44.0, 47.0, 48.5, 50.0):
+    # and a schedule of order-3 and order-5 rows runs with the order-5 histories throughout
+    law = RobustLaw(rows[:2] + [dict(strain_rate=r["strain_rate"], coefficients=r["coefficients"])
+                                for r in _rows() if len(r["coefficients"]) == 11][-2:])
+    for e in (3.0, 44.0, 47.0, 50.0):
         law.applied(law.command(1e-7, e, 0.0))
     assert len(law.y) == len(law.s) == 6
 
