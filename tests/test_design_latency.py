@@ -42,3 +42,5 @@ def test_the_tuner_takes_the_scenarios_camera_exposure(tmp_path):
     assert math.isclose(d8.latency, T - 4e-3, rel_tol=1e-9)
     d500, _, _ = design_from_scenario(SCENARIO, frame_rate=500.0, exposure=5e-5)   # --frame-rate, --exposure
     assert math.isclose(d500.latency, 2e-3 - 2.5e-5, rel_tol=1e-9)
+    with pytest.raises(ValueError, match="exposure"):      # another camera at 500 fps: its exposure is not known
+        design_from_scenario(SCENARIO, frame_rate=500.0)

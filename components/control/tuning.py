@@ -451,7 +451,8 @@ def design_from_scenario(path: Path, frame_rate: float | None = None,
     :func:`measurement_latency` (frame period, exposure and latency of the scenario's camera,
     so the design and the device cannot disagree), the controller's ``latency`` parameter only
     without a camera.  ``frame_rate`` / ``exposure`` override the scenario's (the camera's
-    latency is then one frame period at that rate)."""
+    latency is then one frame period at that rate); a frame rate other than the camera's needs
+    the exposure (another camera runs there: ValueError)."""
     from cosim.units import parse_quantity
 
     from cosim.scenario import read_scenario
@@ -472,6 +473,9 @@ def design_from_scenario(path: Path, frame_rate: float | None = None,
     cam = camera_timing(sc)
     if cam is not None:
         same_rate = frame_rate is None or abs(frame_rate - cam["frame_rate"]) < 1e-9 * frame_rate
+        if not same_rate and exposure is None:
+            raise ValueError(f"the scenario's camera runs at {cam['frame_rate']:g} fps, not {frame_rate:g}: give the "
+                             f"exposure of the camera at that rate (--exposure; cosim envelope's Kodak: 5e-5 s)")
         kw["latency"] = measurement_latency(1.0 / fps, cam["exposure"] if exposure is None else exposure,
                                             cam["latency"] if same_rate else 0.0)
     elif exposure is not None or frame_rate is not None or "latency" not in kw:
