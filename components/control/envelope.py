@@ -236,6 +236,13 @@ def nominal_max(points: list, steps: int | None) -> float:
                 if c["gain_factor"] == 1.0 and case_held(c, p.get("steps") or steps)), default=0.0)
 
 
+def row_rank(entry: dict) -> tuple:
+    """The order of the laws for a frame rate's row: the highest e_max, then (a tie) the
+    lower position RMS at half the envelope."""
+    half = entry.get("rms_half_um")
+    return entry.get("e_max_per_s") or 0.0, -(half if half is not None else math.inf)
+
+
 def _held(rec: dict, n_levels: int) -> bool:
     """The run completed its ramp: every step and the test level held for their whole hold."""
     out = rec.get("outputs", {})
@@ -306,7 +313,7 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
                 row["laws"][law] = entry
                 log(f"  {fps:g} fps {law}: e_max {e_max:.1f} 1/s (bracket {lo:.1f}..{hi:.1f}), "
                     f"RMS at half {entry['rms_half_um']}")
-            best = max(row["laws"], key=lambda k: row["laws"][k]["e_max_per_s"])
+            best = max(row["laws"], key=lambda k: row_rank(row["laws"][k]))
             b = row["laws"][best]
             row.update(law=best, e_max_per_s=b["e_max_per_s"], rms_um=b["rms_um"], rms_half_um=b["rms_half_um"])
             result["fps"][f"{fps:g}"] = row

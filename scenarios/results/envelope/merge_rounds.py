@@ -15,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from components.control.envelope import case_held, nominal_max, plot
+from components.control.envelope import case_held, nominal_max, plot, row_rank
 
 out, rounds = Path(sys.argv[1]), [json.loads(Path(p).read_text()) for p in sys.argv[2:]]
 merged = dict(rounds[0], fps={}, rounds=sys.argv[2:],
@@ -42,7 +42,7 @@ for fps in sorted({f for r in rounds for f in r["fps"]}, key=float):
                          measured_e_per_s=best["cases"][0]["highest_strain_rate_held_per_s"] if best else None,
                          rms_um=best["cases"][0]["position_error_rms_um"] if best else None,
                          rms_half_um=half, points=points)
-    top = max(laws, key=lambda k: (laws[k]["e_max_per_s"] or 0.0, laws[k]["e_max_nominal_gain_per_s"]))
+    top = max(laws, key=lambda k: row_rank(laws[k]))
     merged["fps"][fps] = dict(laws=laws, law=top, e_max_per_s=laws[top]["e_max_per_s"],
                               rms_um=laws[top]["rms_um"], rms_half_um=laws[top]["rms_half_um"])
 out.mkdir(parents=True, exist_ok=True)
