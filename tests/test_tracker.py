@@ -112,3 +112,62 @@ def test_a_track_survives_the_arm_approach_by_restarting_y_or_by_starting_near_t
         tr = results[key]
         assert not tr.lost and abs(tr.position[1] - y[-1]) < 1e-6 and abs(tr.ky.x[1]) < 1e-6, key
     assert results[np.inf, True].y_restarts >= 1
+
+
+# ---- the covariance loss test on the physical error (a design-inflated filter) ----------------
+E_TOP, T60, Q_DESIGN = 33.7, 1.0 / 60.0, 2e-8      # the main job's top level; a tuned row's q_position
+
+
+def _design_tracker(sigma_lost=15e-6):
+    """The x filter designed with the tuned rows' inflated position intensity, the physical
+    intensities the config's (1e-12, 1e-11 m^2/s)."""
+    cfg = TrackerConfig(sigma_meas=0.04e-6, sigma_lost=sigma_lost, max_misses=5)
+    return SaddleTracker(cfg, x_model=lambda e: plain_x_model(e, Q_DESIGN, cfg.q_xs))
+
+
+def test_one_missed_frame_does_not_lose_a_track_whose_filter_is_design_inflated():
+    """Issue 16 / s12-b's finding: with q_position 2e-8 m^2/s one coasted 60 fps frame lifts the
+    filter's own sigma to ~18 um > sigma_lost; the physical error after one frame is ~0.1 um."""
+    tr = _design_tracker()
+    _feed(tr, [0.0] * 30, [1] * 30, e=E_TOP)
+    tr.step(30 * T, False, 0.0, 0.0, E_TOP)
+    assert tr.position_sigma > 15e-6                       # the design filter's own sigma
+    assert not tr.lost, tr.reason
+    assert tr._physical_sigma() < 0.5 * 15e-6             # the bound (its offset variance is the design's)
+
+
+def test_the_physical_coast_equals_the_filters_own_when_the_design_is_physical():
+    """With the plain model (design = physical intensities) the loss test's sigma is the filter's
+    own over a coast (van_loan on the model's A against the filter's discretisation, which is
+    interpolated in ln e between exact nodes to LINEAR_TOL = 1e-4)."""
+    tr = SaddleTracker(TrackerConfig(sigma_lost=1.0, max_misses=50))
+    _feed(tr, [0.0] * 10, [1] * 10, e=E_TOP)
+    for k in range(10, 16):
+        tr.step(k * T, False, 0.0, 0.0, E_TOP)
+        assert math.isclose(tr._physical_sigma(), tr.position_sigma, rel_tol=1e-4)
+
+
+def test_the_physical_sigma_bounds_the_true_error_of_the_design_filter():
+    """Monte Carlo: the saddle (x, xs) driven by the physical noise, filtered by the design-
+    inflated filter; after 10 frames and 3 coasted ones the error's variance is within the
+    physical bound, and the filter's own variance over-states it further (seed 3: RMS error
+    1.9 um, bound 23 um, the filter's own 61 um: a bound, loose by the design posterior's offset
+    variance it starts from)."""
+    rng = np.random.default_rng(3)
+    sm = 0.04e-6
+    Phi, Qd = van_loan(np.array([[E, -E], [0.0, 0.0]]), np.diag([1e-12, 1e-11]), T)
+    L = np.linalg.cholesky(Qd)
+    errs, bounds, own = [], [], []
+    for _ in range(300):
+        tr = _design_tracker(sigma_lost=1.0)
+        w = np.full(2, rng.normal(0.0, 1e-6))              # at rest on the stagnation point
+        for k in range(13):
+            tr.step(k * T, k < 10, w[0] + sm * rng.standard_normal(), 0.0, E)
+            if k < 12:
+                w = Phi @ w + L @ rng.standard_normal(2)
+        errs.append(tr.position[0] - w[0])
+        bounds.append(tr._physical_sigma() ** 2)
+        own.append(tr.kx.variance(0))
+    var, bound = float(np.mean(np.square(errs))), float(np.median(bounds))
+    assert var <= 1.3 * bound, (var, bound)                # 300 samples: chi2 99.9 % within 1.3x
+    assert np.median(own) > 2.0 * bound, (np.median(own), bound)

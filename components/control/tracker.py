@@ -55,7 +55,15 @@ Association and track management
 * a missed frame (no cell found, or gated out) coasts: predict without update;
 * the track is lost after more than ``max_misses`` consecutive misses, when the position
   standard deviation exceeds ``sigma_lost``, or when the estimate leaves the camera's field
-  of view (half-widths ``fov_half_x``, ``fov_half_y`` about the centre).
+  of view (half-widths ``fov_half_x``, ``fov_half_y`` about the centre).  The x filter's noise
+  intensities are a design knob (the tuned LQG rows raise the position intensity to 1e-8 m^2/s
+  and more to widen the gain margin: one coasted frame then adds sqrt(q T) ~ 15-20 um to the
+  filter's own sigma at 60 fps), so the covariance test is on the physical error: the filter's
+  posterior at the last update coasted with the configured physical intensities (``q_position``
+  on the position, ``q_xs`` on the offset, the last state).  A filter whose assumed intensities
+  are at least the true ones over-bounds its error covariance, so this is an upper bound of the
+  true position variance when the design intensities are at least the physical ones (Gelb,
+  Applied Optimal Estimation, 1974, sec. 7.2, sensitivity of suboptimal filters).
 The tracker does not fail: it reports (``lost``, ``reason``).
 """
 from __future__ import annotations
@@ -677,6 +685,7 @@ class SaddleTracker:
         self.reason = LossReason.NONE
         self.last_nis = 0.0
         self.y_restarts = 0     # y axis re-started on an arrival the saddle does not describe
+        self._coast = None      # (x covariance at the last update, [(x model, dt) coasted since])
 
     # ---- state ---------------------------------------------------------------------
     @property
@@ -738,6 +747,7 @@ class SaddleTracker:
             self._start_y(y_meas, strain_rate)
             self.e, self.t, self.hits, self.misses = strain_rate, t_meas, 1, 0
             return True
+        P_last, t_last = self.kx._P, self.t
         self.predict_to(t_meas, strain_rate, segments)
         used = False
         if found:
@@ -757,10 +767,29 @@ class SaddleTracker:
         if used:
             self.hits += 1
             self.misses = 0
+            self._coast = None
         else:
             self.misses += 1
+            if self._coast is None:
+                self._coast = (P_last, [])
+            self._coast[1].append((self.kx.model, self.t - t_last))
         self._check_lost()
         return used
+
+    def _physical_sigma(self) -> float:
+        """The position sigma for the loss test (module docstring): the x covariance at the
+        last update coasted with the physical intensities, and the y axis's own (its model has
+        them).  Only asked when the filter's own sigma exceeds ``sigma_lost``."""
+        if self._coast is None:
+            return self.position_sigma
+        c = self.cfg
+        P, steps = np.array(self._coast[0]), self._coast[1]
+        for model, dt in steps:
+            Qc = model.Qc.copy()
+            Qc[0, 0], Qc[-1, -1] = c.q_position, c.q_xs
+            Phi, Qd = van_loan(model.A, Qc, dt)
+            P = Phi @ P @ Phi.T + Qd
+        return math.sqrt(max(P[0, 0], self.ky.variance(0)))
 
     def _check_lost(self):
         c = self.cfg
@@ -769,7 +798,7 @@ class SaddleTracker:
             self.reason = LossReason.MISSED_FRAMES
         elif abs(x) > c.fov_half_x or abs(y) > c.fov_half_y:
             self.reason = LossReason.FIELD_OF_VIEW
-        elif self.position_sigma > c.sigma_lost:
+        elif self.position_sigma > c.sigma_lost and self._physical_sigma() > c.sigma_lost:
             self.reason = LossReason.COVARIANCE
         else:
             return
