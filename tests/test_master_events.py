@@ -207,6 +207,79 @@ def test_the_oscillation_watch_counts_flips_as_the_sign_rule_does():
         assert np.array_equal(got, want)
 
 
+class _ScriptedOutputs(_Scripted):
+    """_Scripted with every output in one buffer (System.output_vector) and a finite check that
+    counts its calls and raises (``strict``) or not."""
+
+    def __init__(self, rows, strict=False):
+        super().__init__(rows)
+        self._Y = np.zeros(rows.shape[1])
+        self._coupling_index = np.arange(rows.shape[1])
+        self.strict, self.finite_checks = strict, 0
+
+    def output_vector(self):
+        self._Y[:] = self.coupling_values()
+        return self._Y
+
+    def check_finite(self, t, outputs):
+        self.finite_checks += 1
+        if self.strict and not np.all(np.isfinite(outputs)):
+            raise ComponentError("c", f"output is not finite at t = {t:.6g} s")
+
+
+def _watched_rows():
+    rng = np.random.default_rng(3)
+    rows = rng.choice([-2.0, -1.0, 0.0, 0.0, 1.0, 3.0], size=(400, 6)).cumsum(axis=0)
+    rows[50:60, 2] = np.nan
+    rows[200:203, 1], rows[300, 3] = np.inf, -np.inf
+    rows[310:314, 0] = [1e-300, -1e-300, 2e-300, -4e-300]
+    rows[100:140, 4] = 7.0 * (-1.5) ** np.arange(40)        # a growing period-2 oscillation
+    rows[150:190, 5] = 1e300 * (-1.5) ** np.arange(40)      # increments that overflow
+    rows[330:400, 1] = 1e-290 * (-1.2) ** np.arange(70)     # start amplitudes near underflow
+    return rows
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered", "ignore:invalid value encountered")
+@pytest.mark.parametrize("window", [10 ** 6, 25, 3])
+def test_the_compiled_event_checks_count_and_stop_as_the_python_watch(window):
+    """The C checks (cosim.masters.event_checks) against the Python watch, row by row: the same
+    flip counts, the same stop with the same message; the finite check is asked exactly on the
+    rows that hold a NaN or an inf."""
+    from cosim.masters.event_checks import EventChecks
+    rows = _watched_rows()
+    python = OscillationWatch(_Scripted(rows), window=window)
+    system = _ScriptedOutputs(rows)
+    compiled = EventChecks(system, OscillationWatch(system, window=window))
+    assert compiled._fn is not None, "no C compiler: the compiled checks are not tested"
+    compiled.reset()
+    system.k = 0          # the script from its first row (EventChecks took the buffer by one call)
+    stops = 0
+    for k in range(len(rows)):
+        want = got = None
+        try:
+            python.check(float(k))
+        except ComponentError as exc:
+            want = str(exc)
+        try:
+            compiled(float(k), system.output_vector())
+        except ComponentError as exc:
+            got = str(exc)
+        assert got == want, k
+        assert system.finite_checks == (~np.isfinite(rows[:k + 1]).all(axis=1)).sum()
+        if want is not None:
+            stops += 1
+            python.reset()
+            compiled.reset()
+        assert np.array_equal(compiled._count, python._count), k
+    assert stops >= (1 if window < 10 ** 6 else 0)
+    with pytest.raises(ComponentError, match="not finite at t = 50"):
+        system = _ScriptedOutputs(rows, strict=True)
+        checks = EventChecks(system, OscillationWatch(system, window=window))
+        system.k = 0
+        for k in range(len(rows)):
+            checks(float(k), system.output_vector())
+
+
 def test_the_oscillation_watch_stops_a_growing_period_two_oscillation_and_not_a_decaying_one():
     n = np.arange(60)
     growing = np.c_[np.ones(60), (-1.4) ** n]

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..component import ComponentError, SimulationTerminated, Status, StepDiscarded
 from ..system import System
+from .event_checks import EventChecks
 
 
 @dataclass
@@ -73,11 +74,7 @@ class OscillationWatch:
                 bad = (self._count >= self.window) & (np.abs(d) > self.growth * self._start)
                 if bad.any():
                     k = int(np.argmax(bad))
-                    comp, var = self.refs[k]
-                    raise ComponentError(comp, f"numerical instability at t = {t:.6g} s: the output oscillates "
-                                         f"with growing amplitude at every macro step ({self._count[k]} steps, "
-                                         f"x{abs(d[k]) / max(self._start[k], 1e-300):.3g}); reduce the step or "
-                                         "use a master that iterates the coupling", var)
+                    raise self.error(t, k, int(self._count[k]), float(d[k]), float(self._start[k]))
             elif self._counting:
                 self._count[:] = 0
             self._counting = bool(flips.any())
@@ -85,6 +82,15 @@ class OscillationWatch:
             self._neg_sign = np.sign(d)
             np.negative(self._neg_sign, out=self._neg_sign)
         self._last = y
+
+    def error(self, t: float, k: int, count: int, d: float, start: float) -> ComponentError:
+        """The error that stops the run: coupling output k oscillates (``count`` flips in a row,
+        its last increment d against the amplitude ``start`` at the first flip)."""
+        comp, var = self.refs[k]
+        return ComponentError(comp, f"numerical instability at t = {t:.6g} s: the output oscillates "
+                              f"with growing amplitude at every macro step ({count} steps, "
+                              f"x{abs(d) / max(start, 1e-300):.3g}); reduce the step or "
+                              "use a master that iterates the coupling", var)
 
 
 class Master(ABC):
@@ -106,6 +112,7 @@ class Master(ABC):
         self.stats = MasterStats(component_steps={n: 0 for n in system.components})
         self._history: dict[str, tuple[float, np.ndarray]] = {}
         self._watch = OscillationWatch(system)
+        self._checks = EventChecks(system, self._watch)
         if self.needs_rollback:
             system.check_rollback(self.name)
 
@@ -115,15 +122,13 @@ class Master(ABC):
             comp.t = t0
         self.system.propagate()
         self._history.clear()
-        self._watch.reset()
+        self._checks.reset()
 
     def advance(self, t: float, h: float) -> float:
         """Advance the whole system from ``t`` by at most ``h``; return the step taken."""
         taken = self._advance(t, h)
         self.stats.steps += 1
-        outputs = self.system.output_vector()      # one copy for both checks
-        self.system.check_finite(t + taken, outputs)
-        self._watch.check(t + taken, outputs)
+        self._checks(t + taken, self.system.output_vector())   # the finite check and the oscillation watch
         return taken
 
     @abstractmethod
