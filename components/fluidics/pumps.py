@@ -226,10 +226,15 @@ class SyringePump(ContinuousComponent):
         return math.ceil(r - self._TOL) - 1 if pulling else math.floor(r + self._TOL)
 
     # ---- continuous form ------------------------------------------------------------
-    def derivatives(self, t, x, u):
+    def ideal_flow(self, t, x, u) -> float:
+        """dV*/dt: the commanded flow times the gain, 0 at an empty or full syringe."""
         q = self.gain * self.command(t, u)
         if (x[0] >= self.fill and q > 0) or (x[0] <= 0 and q < 0):
             q = 0.0
+        return q
+
+    def derivatives(self, t, x, u):
+        q = self.ideal_flow(t, x, u)
         if not self.pulse:
             return np.array([q])
         w = self.omega
@@ -257,7 +262,7 @@ class SyringePump(ContinuousComponent):
         """The next profile breakpoint or (pulse) micro-step instant after t."""
         nxt = self.profile.next_breakpoint(t) if self.profile is not None else None
         if self.pulse:
-            q = self.derivatives(t, self.x, self.u)[0]
+            q = self.ideal_flow(t, self.x, self.u)
             v, n = float(self.x[0]), float(self.x[1])
             target = (n + 1) * self.step_volume if q > 0 else n * self.step_volume
             if q != 0 and 0 <= target <= self.fill:
@@ -270,7 +275,7 @@ class SyringePump(ContinuousComponent):
     def time_event(self, t, x, u):
         """Pulse: the micro-steps due at t join the count n (V and V' are continuous)."""
         if self.pulse:
-            q = self.derivatives(t, x, u)[0]
+            q = self.ideal_flow(t, x, u)
             if q != 0:
                 x[1] = self._count(self._clip(float(x[0])), pulling=q < 0)
         return x

@@ -71,6 +71,9 @@ class ContinuousBlock:
         self.latched = {}
         source = {(k, i): (src, o, f) for k, links in enumerate(self._links) for i, src, o, f in reversed(links)}
         self._holds = [(key, T, *source.get(key, (None, 0, 1.0))) for key, T in self.holds.items()]
+        self._hold_periods = {}      # T -> the held inputs of that period
+        for key, T, src, o, f in self._holds:
+            self._hold_periods.setdefault(T, []).append((key, src, o, f))
         self._with_time_event = [k for k, c in enumerate(self.comps)
                                  if type(c).time_event is not ContinuousComponent.time_event]
 
@@ -81,12 +84,10 @@ class ContinuousBlock:
 
     def latch(self, t: float, every: bool = False) -> None:
         """Take every held input whose hold instant k T is t (``every``: all of them, at the start)."""
-        due = {}        # per period T: whether t is one of its instants
-        for key, T, src, o, f in self._holds:
-            if T not in due:
-                due[T] = every or abs(t - round(t / T) * T) <= 1e-9 * T
-            if due[T]:
-                self.latched[key] = self._source_value(key, src, o, f)
+        for T, held in self._hold_periods.items():
+            if every or abs(t - round(t / T) * T) <= 1e-9 * T:
+                for key, src, o, f in held:
+                    self.latched[key] = self._source_value(key, src, o, f)
 
     def next_latch(self, t: float) -> float:
         """The first hold instant after t at which a held input would change, or infinity."""

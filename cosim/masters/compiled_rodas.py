@@ -381,13 +381,21 @@ class CompiledRodas(Rodas):
         if steps:
             self.t_old, self.t, self.h_abs, self._rejected = io[11], io[0], io[2], bool(io[3])
             self.y, self.f = self._ry.copy(), self._rf.copy()
-            self._sol = HermiteDense(self.t_old, self.t, self._ry_old.copy(), self.y, self._rf_old.copy(), self.f)
+            self._sol = None       # the last step's interpolant, made when asked (``_dense_output_impl``)
             if not self.t < self.t_bound:
                 self.status = "finished"
         if code in (1, 2):
             raise RuntimeError("step size does not advance time" if code == 1 else
                                "the compiled block failed to evaluate")
         return steps, code == 3
+
+    def _dense_output_impl(self):
+        """The last step's Hermite interpolant; after ``run``, from its buffers (which only the
+        next ``run`` overwrites), made on the first call: the master asks for it only to locate
+        a state event."""
+        if self._sol is None:
+            self._sol = HermiteDense(self.t_old, self.t, self._ry_old.copy(), self.y, self._rf_old.copy(), self.f)
+        return self._sol
 
     def _begin(self, rtol, atol, first_step) -> None:
         super()._begin(rtol, atol, first_step)

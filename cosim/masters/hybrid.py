@@ -99,7 +99,7 @@ from scipy.integrate import BDF, Radau
 from scipy.linalg.lapack import dgetrf, dgetrs, zgetrf, zgetrs
 from scipy.optimize import brentq
 
-from ..component import ComponentError, ContinuousComponent, DiscreteComponent, Status
+from ..component import Component, ComponentError, ContinuousComponent, DiscreteComponent, Status
 from .base import Master
 from .block import ContinuousBlock
 from .compiled_rodas import CompiledRodas, kernel_for
@@ -234,6 +234,9 @@ class HybridMaster(Master):
         # outside the block, the components whose next event is kept in a table (``_next``) until
         # they are stepped; those with direct feedthrough take inputs at every refresh: asked every time
         self._tabled = [n for n in disc + cosim if not comps[n]._feedthrough]
+        # the block components with a schedule (``next_event_time`` of their own, or a sample period)
+        self._scheduled = [c for c in self.block.comps
+                           if type(c).next_event_time is not Component.next_event_time or c.sample_period]
         self._asked = [n for n in disc + cosim if comps[n]._feedthrough]
 
     # ---- set-up ------------------------------------------------------------------------------
@@ -262,7 +265,7 @@ class HybridMaster(Master):
         key = (t, self.block.loads)
         if self._bound_at != key:
             te = np.inf
-            for comp in self.block.comps:
+            for comp in self._scheduled:
                 e = comp.next_event_time(t)
                 if e is not None and t < e < te:
                     te = e
@@ -340,9 +343,9 @@ class HybridMaster(Master):
         self.solver_steps += steps
         if self.solver_steps > self.max_steps:
             raise ComponentError(self.block.names[0], f"hybrid master exceeded max_steps = {self.max_steps} at t = {s.t:.6g} s")
-        self._dense = s.dense_output()
         self._last_h = s.h_abs
         if changed:        # located as after a single step (the Python indicators on the interpolant)
+            self._dense = s.dense_output()
             self._z = s.z_old.copy()
             self._pending = self._root(s.t_old, s.t)
             if self._pending is None:
