@@ -127,6 +127,7 @@ class System:
         self.propagation_groups = [(g, len(g) > 1 or g[0] in in_loop) for g in self._propagation_groups()]
         self._refresh_plan = [(g, loop) for g, loop in self.propagation_groups
                               if loop or self.components[g[0]]._feedthrough]
+        self._refresh_plans = {}     # skip set -> the plan without its groups (refresh_outputs)
         self._comp_list = list(self.components.values())
         sizes = [len(c.output_names()) for c in self._comp_list]
         self._y_offset = dict(zip(self.components, np.cumsum([0] + sizes[:-1]).tolist()))
@@ -231,9 +232,10 @@ class System:
         """Recompute direct-feedthrough outputs in dependency order (loops iterated), except the
         groups holding a component named in ``skip`` (kept consistent by their owner)."""
         comps = self.components
-        for group, is_loop in self._refresh_plan:
-            if skip and not skip.isdisjoint(group):
-                continue
+        plan = self._refresh_plans.get(skip)
+        if plan is None:
+            plan = self._refresh_plans[skip] = [(g, loop) for g, loop in self._refresh_plan if skip.isdisjoint(g)]
+        for group, is_loop in plan:
             if is_loop:
                 self._solve_loop(group)
             else:
