@@ -158,6 +158,24 @@ def test_jacobi_beyond_the_stability_limit_stops_naming_the_component():
     assert exc.value.component in ("chip", "tube")
 
 
+def test_the_compiled_and_the_python_event_checks_stop_an_unstable_coupling_alike(monkeypatch, tmp_path):
+    """Jacobi beyond its stability limit, once with the compiled per-event checks and once with
+    no C compiler (the Python finite check and watch): the same error at the same instant."""
+    import cosim.masters.event_checks as EC
+    messages = []
+    for compiler in ("cc", str(tmp_path / "no-such-compiler")):
+        monkeypatch.setenv("CC", compiler)
+        monkeypatch.setenv("COSIM_CACHE_DIR", str(tmp_path / compiler.replace("/", "_")))
+        monkeypatch.setattr(EC, "_LIB", [])
+        master = MASTERS["jacobi"](tubing_split(1e-13), 1e-2)
+        assert (master._checks._fn is None) == (compiler != "cc")
+        with pytest.raises(ComponentError) as exc:
+            master.run(2.0)
+        messages.append(str(exc.value))
+    assert "oscillates with growing amplitude" in messages[0]
+    assert messages[0] == messages[1]
+
+
 def test_jacobi_below_the_stability_limit_is_stable_and_conserves_volume():
     system = tubing_split(1e-15)
     MASTERS["jacobi"](system, 1e-5).run(0.05)

@@ -3,6 +3,9 @@
 Like scipy's ``OdeSolver``, the public ``advance(t, h)`` keeps the statistics and checks
 the result; a subclass implements ``_advance(t, h) -> h_taken``.  Input extrapolation
 (order 0: hold; order 1: linear from the last two communication points) is shared here.
+After every step ``advance`` checks every output for NaN / inf and the coupling outputs for the
+growing period-2 oscillation of an unstable coupling (``OscillationWatch``), both in one C call
+(cosim.masters.event_checks; the Python pair without a C compiler).
 """
 from __future__ import annotations
 
