@@ -78,22 +78,20 @@ class ContinuousBlock:
                                  if type(c).time_event is not ContinuousComponent.time_event]
 
     # ---- held inputs (zero-order holds) ---------------------------------------------------------
-    def _source_value(self, key, src, o: int, f: float) -> float:
-        """The value a held input would take now: its source's output, or the input as set."""
-        return src.y[o] * f if src is not None else self.comps[key[0]].u[key[1]]
-
     def latch(self, t: float, every: bool = False) -> None:
-        """Take every held input whose hold instant k T is t (``every``: all of them, at the start)."""
+        """Take every held input whose hold instant k T is t (``every``: all of them, at the start):
+        its source's output, or the input as set when it has no source."""
+        comps = self.comps
         for T, held in self._hold_periods.items():
             if every or abs(t - round(t / T) * T) <= 1e-9 * T:
                 for key, src, o, f in held:
-                    self.latched[key] = self._source_value(key, src, o, f)
+                    self.latched[key] = src.y[o] * f if src is not None else comps[key[0]].u[key[1]]
 
     def next_latch(self, t: float) -> float:
         """The first hold instant after t at which a held input would change, or infinity."""
-        te = np.inf
+        te, comps, latched = np.inf, self.comps, self.latched
         for key, T, src, o, f in self._holds:
-            if self._source_value(key, src, o, f) != self.latched[key]:
+            if (src.y[o] * f if src is not None else comps[key[0]].u[key[1]]) != latched[key]:
                 te = min(te, (math.floor(t / T + 1e-9) + 1) * T)
         return te
 

@@ -234,6 +234,8 @@ class HybridMaster(Master):
         # outside the block, the components whose next event is kept in a table (``_next``) until
         # they are stepped; those with direct feedthrough take inputs at every refresh: asked every time
         self._tabled = [n for n in disc + cosim if not comps[n]._feedthrough]
+        # some component outside the block has outputs with direct feedthrough (``_refresh``)
+        self._refreshed_outside = any(self._inside.isdisjoint(g) for g, _loop in system._refresh_plan)
         # the block components with a schedule (``next_event_time`` of their own, or a sample period)
         self._scheduled = [c for c in self.block.comps
                            if type(c).next_event_time is not Component.next_event_time or c.sample_period]
@@ -490,7 +492,8 @@ class HybridMaster(Master):
         if changed:        # else the block is as _integrate (or a rollback) loaded it at t
             self.block.load(t, self._X)
             self._X = self.block.apply_time_events(t, self._X, loaded=True)
-        self._refresh()
+        if self._refreshed_outside:
+            self._refresh()
 
     def _cosim_step(self, t, h, before):
         comps = self.system.components
