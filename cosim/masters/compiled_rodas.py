@@ -3,7 +3,8 @@
 CasADi generates C for the compiled block's three functions of (t, X, P) (``CodeGenerator``);
 a fixed C kernel beside them does one whole controlled step: J = dF/dX and F_t = dF/dt at
 (t0, y0), the LU of W = I / (gamma h) - J (dense, partial pivoting: the main job's block has
-29 states, ~8000 multiply-adds), the six stages and their solves, the error norm
+45 states since the tubings are their own components, ~30,000 multiply-adds), the six stages
+and their solves, the error norm
 err = RMS(K_6 / (atol + rtol max(|y0|, |y1|))) and the step-size control with rejections, then
 F(t1, y1), the slope at the end for the Hermite dense output.  Coefficients, norm and control
 are those of ``rodas`` (passed in from there, not retyped), so the compiled step is the Python
@@ -22,7 +23,9 @@ indicators' inputs and the compiled indicators (Brent's iterations) cost one C c
 of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issue 14
 tenth session, scenarios/results/bench/i14_s10a, interleaved at load 7-10): simulation CPU 0.79x
 the ninth session's, the framework's CPU per event 0.66x, every recorded array bit-identical; the
-per-step Python overhead the loop removes was small next to the C step itself.
+per-step Python overhead the loop removes was small next to the C step itself.  Warm, one step
+of the main job's block costs ~45 us, of which J ~12 us, F_t ~4 us and six F ~4.5 us each: the
+LU and the solves are a few us (scenarios/results/bench/i14_s12a, ``micro_solver.py``).
 
 The library is built with the system C compiler (``CC``, default ``cc``) once per block
 signature: the SHA-256 of the generated source and the compiler command names a file in
