@@ -1,8 +1,9 @@
 """The compiled RODAS4 step's pieces on the main job's block, warm, outside a run: one call of
-the block's F (block_rhs), G (block_outputs), Z (block_indicators), J and F_t (CasADi's
-generated C, timed through the kernel library's rodas_step minus its parts is not possible, so J
-and F_t are timed through the same CasADi functions built alone), and one whole rodas_step, at
-the state of the main job at T (default 6 s, holding).  process_time minimum over ROUNDS x CALLS.
+the block's F (block_rhs), G (block_outputs) and Z (block_indicators) from the kernel library,
+J and F_t from a library of their own built from the same CasADi functions (the kernel calls
+them internally only), a 45 x 45 LU by scipy's getrf for scale, and one whole accepted
+rodas_step (h = 0.1 ms), at the main job's state at T (default 6 s, holding).  process_time
+minimum over ROUNDS x CALLS, us per call (ctypes call included).
 python micro_solver.py [T] [ROUNDS] [CALLS]"""
 import ctypes
 import json
@@ -67,7 +68,7 @@ rows = {"F (block_rhs)": best(lambda: k.rhs(*c._rhs_args)),
         "Z (block_indicators)": best(lambda: k.indicators(*c._z_args)),
         "J (dense dF/dX)": best(cfun("block_J", J_out)),
         "F_t": best(cfun("block_Ft", ft_out)),
-        "numpy LU of a 29x29 (scipy getrf)": best(lambda: __import__("scipy.linalg.lapack", fromlist=["x"]).dgetrf(J_out))}
+        "LU, scipy getrf (Python call included)": best(lambda: __import__("scipy.linalg.lapack", fromlist=["x"]).dgetrf(J_out))}
 
 
 def one_step():
