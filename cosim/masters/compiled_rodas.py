@@ -24,8 +24,8 @@ of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issu
 tenth session, scenarios/results/bench/i14_s10a, interleaved at load 7-10): simulation CPU 0.79x
 the ninth session's, the framework's CPU per event 0.66x, every recorded array bit-identical; the
 per-step Python overhead the loop removes was small next to the C step itself.  Warm, one step
-of the main job's block costs ~45 us, of which J ~12 us, F_t ~4 us and six F ~4.5 us each: the
-LU and the solves are a few us (scenarios/results/bench/i14_s12a, ``micro_solver.py``).
+of the main job's block costs ~45 us: J ~11 us, F_t ~3 us, six F ~21 us (CasADi's generated
+code), the LU, the solves and the stage sums ~9 us (scenarios/results/bench/i14_s12a).
 
 The library is built with the system C compiler (``CC``, default ``cc``) once per block
 signature: the SHA-256 of the generated source and the compiler command names a file in
