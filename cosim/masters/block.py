@@ -71,28 +71,27 @@ class ContinuousBlock:
         self.latched = {}
         source = {(k, i): (src, o, f) for k, links in enumerate(self._links) for i, src, o, f in reversed(links)}
         self._holds = [(key, T, *source.get(key, (None, 0, 1.0))) for key, T in self.holds.items()]
+        self._hold_periods = {}      # T -> the held inputs of that period
+        for key, T, src, o, f in self._holds:
+            self._hold_periods.setdefault(T, []).append((key, src, o, f))
         self._with_time_event = [k for k, c in enumerate(self.comps)
                                  if type(c).time_event is not ContinuousComponent.time_event]
 
     # ---- held inputs (zero-order holds) ---------------------------------------------------------
-    def _source_value(self, key, src, o: int, f: float) -> float:
-        """The value a held input would take now: its source's output, or the input as set."""
-        return src.y[o] * f if src is not None else self.comps[key[0]].u[key[1]]
-
     def latch(self, t: float, every: bool = False) -> None:
-        """Take every held input whose hold instant k T is t (``every``: all of them, at the start)."""
-        due = {}        # per period T: whether t is one of its instants
-        for key, T, src, o, f in self._holds:
-            if T not in due:
-                due[T] = every or abs(t - round(t / T) * T) <= 1e-9 * T
-            if due[T]:
-                self.latched[key] = self._source_value(key, src, o, f)
+        """Take every held input whose hold instant k T is t (``every``: all of them, at the start):
+        its source's output, or the input as set when it has no source."""
+        comps = self.comps
+        for T, held in self._hold_periods.items():
+            if every or abs(t - round(t / T) * T) <= 1e-9 * T:
+                for key, src, o, f in held:
+                    self.latched[key] = src.y[o] * f if src is not None else comps[key[0]].u[key[1]]
 
     def next_latch(self, t: float) -> float:
         """The first hold instant after t at which a held input would change, or infinity."""
-        te = np.inf
+        te, comps, latched = np.inf, self.comps, self.latched
         for key, T, src, o, f in self._holds:
-            if self._source_value(key, src, o, f) != self.latched[key]:
+            if (src.y[o] * f if src is not None else comps[key[0]].u[key[1]]) != latched[key]:
                 te = min(te, (math.floor(t / T + 1e-9) + 1) * T)
         return te
 

@@ -3,7 +3,8 @@
 CasADi generates C for the compiled block's three functions of (t, X, P) (``CodeGenerator``);
 a fixed C kernel beside them does one whole controlled step: J = dF/dX and F_t = dF/dt at
 (t0, y0), the LU of W = I / (gamma h) - J (dense, partial pivoting: the main job's block has
-29 states, ~8000 multiply-adds), the six stages and their solves, the error norm
+45 states since the tubings are their own components, ~30,000 multiply-adds), the six stages
+and their solves, the error norm
 err = RMS(K_6 / (atol + rtol max(|y0|, |y1|))) and the step-size control with rejections, then
 F(t1, y1), the slope at the end for the Hermite dense output.  Coefficients, norm and control
 are those of ``rodas`` (passed in from there, not retyped), so the compiled step is the Python
@@ -22,7 +23,9 @@ indicators' inputs and the compiled indicators (Brent's iterations) cost one C c
 of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issue 14
 tenth session, scenarios/results/bench/i14_s10a, interleaved at load 7-10): simulation CPU 0.79x
 the ninth session's, the framework's CPU per event 0.66x, every recorded array bit-identical; the
-per-step Python overhead the loop removes was small next to the C step itself.
+per-step Python overhead the loop removes was small next to the C step itself.  Warm, one step
+of the main job's block costs ~45 us: J ~11 us, F_t ~3 us, six F ~21 us (CasADi's generated
+code), the LU, the solves and the stage sums ~9 us (scenarios/results/bench/i14_s12a).
 
 The library is built with the system C compiler (``CC``, default ``cc``) once per block
 signature: the SHA-256 of the generated source and the compiler command names a file in
@@ -381,13 +384,21 @@ class CompiledRodas(Rodas):
         if steps:
             self.t_old, self.t, self.h_abs, self._rejected = io[11], io[0], io[2], bool(io[3])
             self.y, self.f = self._ry.copy(), self._rf.copy()
-            self._sol = HermiteDense(self.t_old, self.t, self._ry_old.copy(), self.y, self._rf_old.copy(), self.f)
+            self._sol = None       # the last step's interpolant, made when asked (``_dense_output_impl``)
             if not self.t < self.t_bound:
                 self.status = "finished"
         if code in (1, 2):
             raise RuntimeError("step size does not advance time" if code == 1 else
                                "the compiled block failed to evaluate")
         return steps, code == 3
+
+    def _dense_output_impl(self):
+        """The last step's Hermite interpolant; after ``run``, from its buffers (which only the
+        next ``run`` overwrites), made on the first call: the master asks for it only to locate
+        a state event."""
+        if self._sol is None:
+            self._sol = HermiteDense(self.t_old, self.t, self._ry_old.copy(), self.y, self._rf_old.copy(), self.f)
+        return self._sol
 
     def _begin(self, rtol, atol, first_step) -> None:
         super()._begin(rtol, atol, first_step)
