@@ -275,7 +275,7 @@ def _compare_scenario(path, build_dir, overrides=(), monkeypatch=None):
     if not native.complete and monkeypatch is not None and "is not finite" in (native.error or ""):
         # an output that is NaN by design (transport.time_of_flight before arrival) trips the
         # System's finiteness check; the comparison native/FMU does not need it: off for both
-        monkeypatch.setattr(System, "check_finite", lambda self, t: None)
+        monkeypatch.setattr(System, "check_finite", lambda self, t, outputs=None: None)
         native = run_scenario(spec, raw, None, progress=False)
     if not native.complete:
         pytest.skip(f"native {spec.name} does not run now: {native.error}")
