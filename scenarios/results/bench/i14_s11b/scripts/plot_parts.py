@@ -1,8 +1,11 @@
-"""ab_parts.png: the controller's CPU per frame by part, before (main at dba1f8f) and after
-(this branch), the median over the interleaved replays of ab_parts.py, each replay a dot.
+"""ab_parts.png: the controller's CPU per frame by part, before and after, the median over the
+interleaved replays of ab_parts.py, each replay a dot.
 
-    python plot_parts.py   # reads ../data/ab_parts.json, writes ../ab_parts.png
+    python plot_parts.py [DATA_JSON OUT_PNG TARGET_MS]
+    # default: ../data/ab_parts.json (s11-b: main at dba1f8f against its branch), ../ab_parts.png, 0.3
+    # s12-b:   ../../i14_s12b/data/ab_parts_final.json ../../i14_s12b/ab_parts.png 0.15
 """
+import sys
 import json
 from pathlib import Path
 
@@ -13,7 +16,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 here = Path(__file__).resolve().parent
-d = json.loads((here.parent / "data" / "ab_parts.json").read_text())
+data, out, target = (Path(sys.argv[1]), Path(sys.argv[2]), float(sys.argv[3])) if len(sys.argv) > 3 else \
+    (here.parent / "data" / "ab_parts.json", here.parent / "ab_parts.png", 0.3)
+d = json.loads(data.read_text())
 rows = d["per_frame_ms"]
 parts = ["frames_1_on_ms", "e_estimate", "tracker", "law", "supervisor", "outputs"]
 labels = ["whole frame\n(frames 1-780)", "e estimate", "tracker", "law", "supervisor", "outputs"]
@@ -26,9 +31,9 @@ for j, (name, colour) in enumerate(zip(rows, ("tab:grey", "tab:blue"))):
         ax.plot(x + (j - 0.5) * 0.38, v, ".", color=colour, ms=4)
 ax.set_xticks(x, labels)
 ax.set_ylabel("CPU per frame [ms]")
-ax.axhline(0.3, color="k", lw=0.8, ls="--")
-ax.text(len(parts) - 0.6, 0.31, "target 0.3 ms (idle)", ha="right", va="bottom", fontsize=8)
+ax.axhline(target, color="k", lw=0.8, ls="--")
+ax.text(len(parts) - 0.6, target + 0.01, f"target {target:g} ms", ha="right", va="bottom", fontsize=8)
 ax.set_title(f"controller per frame, main job replayed open loop, interleaved (load {d['load'][0]:.1f})", fontsize=10)
 ax.legend()
 fig.tight_layout()
-fig.savefig(here.parent / "ab_parts.png", dpi=120)
+fig.savefig(out, dpi=120)
