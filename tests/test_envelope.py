@@ -136,6 +136,7 @@ def test_auto_steps_are_the_fewest_whose_first_step_the_valves_can_be_biased_for
     plan = _auto_plan(reach)
     e_cap = plan.capture_eT(fps) * fps
     assert plan.capture_eT(fps) == (0.3 if fps <= 60 else 0.1)
+    assert plan.capture_budget(fps) == (8.0 if fps == 15.0 else 3.0)
     n = plan.steps(fps, e)
     first = lambda k: e_cap * (e / e_cap) ** (1.0 / k)
     assert n >= MIN_STEPS and first(n) <= FIRST_STEP_MARGIN * reach * (1 + 1e-6)

@@ -9,7 +9,8 @@ confirmed), climbs to the test level in ``--steps`` constant-level steps of ``--
 each (geometric in e), and holds the test level; the point *holds* only if the test level
 is completed (the supervisor moves past it) in every plant-gain case.
 
-Capture and steps per frame rate (the defaults, ``auto``): capture e T = 0.3 up to 60 fps,
+Capture and steps per frame rate (the defaults, ``auto``): the capture budget the longer of 3 s
+and 120 frames (8 s at 15 fps); capture e T = 0.3 up to 60 fps,
 0.1 above (at 500 fps e T = 0.3 is 150 1/s, within 10 % of the highest first level the
 valves can be biased for); steps = the fewest, at least 3, whose first step is at most 0.92x
 that highest first level, which the commissioning itself finds by bisection
@@ -122,6 +123,12 @@ class Plan:
         v = self.args.capture_eT
         return float(v) if v is not None else (AUTO_CAPTURE_ET[0] if fps <= 60.0 else AUTO_CAPTURE_ET[1])
 
+    def capture_budget(self, fps: float) -> float:
+        """``--capture-budget`` [s], or (auto) the longer of 3 s and 120 frames (8 s at 15 fps,
+        where the confirmed track and the low-e capture need that many frames)."""
+        v = getattr(self.args, "capture_budget", None)
+        return float(v) if v is not None else max(3.0, 120.0 / fps)
+
     def steps(self, fps: float, e: float) -> int:
         """``--steps``, or (auto) the fewest constant-level steps, at least 3, from the capture
         e to ``e`` whose first step is at most FIRST_STEP_MARGIN x the highest first level the
@@ -189,13 +196,14 @@ class Plan:
         levels = [dict(q=self.q_of(e_cap * (e / e_cap) ** (i / n)), hold=f"{a.step_hold} s") for i in range(1, n)]
         levels.append(dict(q=self.q_of(e), hold=f"{a.hold} s"))
         # fill 0.5 s + inject <= 1 s (the device), then capture within capture_budget, hold 0.5 s, the steps
-        duration = 1.5 + a.capture_budget + 0.5 + (n - 1) * a.step_hold + a.hold + 0.3
+        budget = self.capture_budget(fps)
+        duration = 1.5 + budget + 0.5 + (n - 1) * a.step_hold + a.hold + 0.3
         ov = [f"duration={duration:.3f} s",
               f"{cam}.frame_rate={fps:g} Hz", f"{c}.frame_rate={fps:g} Hz", f"{c}.latency={T * 1e3:.6g} ms",
               f"{c}.law={law}", f"{c}.capture_eT={capture_eT:g}", f"{c}.hold_time=0.5 s",
               f"{c}.model_gain_factor={1.0 / factor:.6g}",
               f"{c}.levels={json.dumps(levels)}", f"{cam}.fidelity={a.camera}",
-              f"{c}.capture_timeout={a.capture_budget:g} s", f"{c}.stop_when_decided=1",
+              f"{c}.capture_timeout={budget:g} s", f"{c}.stop_when_decided=1",
               f"parameters.junction_distance={a.junction_distance}"]
         if fps > 60.0:
             rows = 240 if fps <= 500.0 else 120
@@ -457,7 +465,8 @@ def register_cli(subparsers) -> None:
     p = subparsers.add_parser("envelope", help="highest strain rate held at constant e per frame rate and law")
     p.add_argument("scenario", help="a full-device scenario with a TrackerController (e.g. hold_and_ramp.yaml)")
     p.add_argument("--fps", default="15,60,500,1000", help="frame rates, comma-separated")
-    p.add_argument("--laws", default="lqg", help="control laws, comma-separated (pid, lqr, lqg, robust, scheduled)")
+    p.add_argument("--laws", default="scheduled", help="control laws, comma-separated (pid, lqr, lqg, robust, "
+                   "scheduled: the LQG below the tuned switch, the robust law above, the rows of the README)")
     p.add_argument("--gain-factors", default="1.0,0.7,1.3", help="true / model plant gain cases, nominal first")
     p.add_argument("--hold", type=float, default=5.0, help="hold at the test level [s]")
     p.add_argument("--steps", type=int, default=None, help="constant-level steps from capture to the test "
@@ -465,8 +474,8 @@ def register_cli(subparsers) -> None:
     p.add_argument("--step-hold", type=float, default=0.4, help="hold of each intermediate step [s]")
     p.add_argument("--capture-eT", type=float, default=None, help="capture at e T = this (default 0.3 up to "
                    "60 fps, 0.1 above)")
-    p.add_argument("--capture-budget", type=float, default=3.0, help="device time from the end of the inject "
-                   "allowed until capture [s] (capture_timeout)")
+    p.add_argument("--capture-budget", type=float, default=None, help="device time from the end of the inject "
+                   "allowed until capture [s] (capture_timeout; default the longer of 3 s and 120 frames)")
     p.add_argument("--junction-distance", default="1.5 mm", help="cell release distance from the centre "
                    "(the main job's 3 mm takes 4.3 s to arrive; the held level does not depend on it)")
     p.add_argument("--top-eT", type=float, default=1.0, help="upper end of the bracket, e T (from the "
