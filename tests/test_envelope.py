@@ -152,3 +152,21 @@ def test_auto_steps_refuse_a_capture_above_the_biasable_first_level():
     plan = _auto_plan(40.0)
     with pytest.raises(ScenarioError, match="--capture-eT"):
         plan.steps(1000.0, 800.0)          # capture at 100 1/s, above 0.92 x 40 1/s
+
+
+def test_the_bracket_is_about_the_tuned_limit_where_the_device_rows_fell():
+    """The device's rows (session 12) fell at 0.94-1.03x the tuned linear limit: the default
+    bracket 0.85-1.1x puts one round's two points (0.93x, 1.01x) about them; a law without a
+    tuned limit gets [capture e, top_eT / T]."""
+    from argparse import Namespace
+
+    from components.control.envelope import Plan
+
+    plan = Plan.__new__(Plan)
+    plan.args = Namespace(capture_eT=None, steps=None, bracket=None, top_eT=1.0)
+    plan.tuned = {"robust": {"60": 50.682, "500": 392.222}, "lqg": 34.753 / 60.0}
+    for fps, law, limit, row in ((60.0, "scheduled", 50.682, 49.31), (500.0, "scheduled", 392.222, 404.588),
+                                 (60.0, "lqg", 34.753, 34.99)):
+        lo, hi = plan.bracket(fps, law)
+        assert lo < row < hi and abs(lo / limit - 0.85) < 1e-12 and abs(hi / limit - 1.1) < 1e-12
+    assert plan.bracket(60.0, "pid") == (18.0, 60.0)

@@ -29,10 +29,13 @@ the others run only where it held); a test level holds only if every case holds.
 coefficients, e = alpha q / (2 W^2 D)); the measured value is the chip's mean over the last
 half of the level.
 
-Bisection: the bracket [lo, top_eT / T]: lo the robust linearised limit of ``cosim
-tune-controller`` (its tuning file's ``limits``, scaled as e T to the frame rate), default
-top_eT = 1.0 (60 fps: 34.8..60 1/s, round 1 tests 41.7 and 50.0 1/s).  Each round cuts it into
-three in log e, its two interior points run in parallel (each with all its gain cases) through
+Bisection: the bracket [0.85 L, 1.1 L] about L, the robust linearised limit of ``cosim
+tune-controller`` for the law (its tuning file's ``limits``, scaled as e T to the frame rate; the
+robust and scheduled laws: the robust schedule's limit at that frame rate).  The device's rows
+fell at 0.94-1.03 L (session 12: 12.18 / 49.31 / 404.6 / 740 1/s against L = 12.0 / 50.68 /
+392.2 / 784.4 at 15 / 60 / 500 / 1000 fps), so one round's points, 0.93 L and 1.01 L, bracket
+the row; without a tuned limit [capture e, top_eT / T] (default top_eT = 1.0).  Each round cuts
+it into three in log e, its two interior points run in parallel (each with all its gain cases) through
 the sweep machinery's ``run_point`` on a process pool; a round that loses both continues below
 lo, down to the capture e.  To keep a round short: each run stops one frame after its
 supervisor is DONE or LOST (``stop_when_decided``), a run not captured within
@@ -77,6 +80,7 @@ from cosim.units import UnitError, parse_quantity
 AUTO_CAPTURE_ET = (0.3, 0.1)     # capture e T up to 60 fps, above (module docstring)
 MIN_STEPS = 3                    # constant-level steps from capture to the test level, at least
 FIRST_STEP_MARGIN = 0.92         # first step <= this x the highest biasable first level (measured)
+BRACKET_ABOUT_TUNED = (0.85, 1.1)  # the bisection's bracket about the tuned linear limit (module docstring)
 OUTPUTS = ["status", "highest_strain_rate_held_per_s", "position_error_rms_um", "loss_reason",
            "loss_strain_rate_per_s", "capture_time_s", "levels_completed", "strain_rate_estimate_error_rel"]
 
@@ -172,17 +176,19 @@ class Plan:
         return self._reach[fps]
 
     def bracket(self, fps: float, law: str) -> tuple[float, float]:
-        """[lo, hi] of the bisection: lo the tuner's robust linearised limit of ``law`` at its
-        frame period, as e T (the delay sets the scale; the robust law: its schedule's limit at
-        this frame rate), hi = top_eT / T; without a tuned limit (or above hi) lo = the
-        capture strain rate."""
+        """[lo, hi] of the bisection: BRACKET_ABOUT_TUNED x the tuner's robust linearised limit
+        of ``law`` at this frame rate (as e T at its frame period: the delay sets the scale; the
+        robust and scheduled laws: the robust schedule's limit at this frame rate); without a
+        tuned limit (or one outside them) [the capture strain rate, top_eT / T]."""
         T = 1.0 / fps
         if self.args.bracket:
             return tuple(self.args.bracket)
         lo, hi = self.capture_eT(fps) / T, self.args.top_eT / T
         e_tuned = self.tuned.get("robust", {}).get(f"{fps:g}", 0.0) if law in ("robust", "scheduled") else \
             (self.tuned.get(law) or 0.0) / T
-        return (e_tuned if lo < e_tuned < hi else lo), hi
+        if lo < e_tuned < hi:
+            return tuple(f * e_tuned for f in BRACKET_ABOUT_TUNED)
+        return lo, hi
 
     def q_of(self, e: float) -> str:
         return f"{e / self.per_flow * 60e9:.6g} uL/min"
@@ -478,8 +484,8 @@ def register_cli(subparsers) -> None:
                    "allowed until capture [s] (capture_timeout; default the longer of 3 s and 120 frames)")
     p.add_argument("--junction-distance", default="1.5 mm", help="cell release distance from the centre "
                    "(the main job's 3 mm takes 4.3 s to arrive; the held level does not depend on it)")
-    p.add_argument("--top-eT", type=float, default=1.0, help="upper end of the bracket, e T (from the "
-                   "tuner's robust linearised limit: 60 fps points 41.7 and 50.0 1/s in round 1)")
+    p.add_argument("--top-eT", type=float, default=1.0, help="upper end of the bracket, e T, for a law "
+                   "without a tuned limit (with one: 0.85..1.1 x the limit)")
     p.add_argument("--bracket", default=None, help="LO,HI [1/s]: the bracket instead of the tuned limit "
                    "and top_eT (one frame rate; e.g. below a round that lost both points)")
     p.add_argument("--rounds", type=int, default=1, help="trisection rounds (two runs per gain case each)")
