@@ -176,7 +176,7 @@ def pi_start(eT: float, order: int = ORDER) -> np.ndarray:
 
 def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.99, init=None,
            starts: int = 2, seed: int = 0, order: int = ORDER, sigma_command: float | None = None,
-           n_k: int = 25, maxfev: int = 3000) -> dict:
+           n_k: int = 25, maxfev: int = 3000, latencies=()) -> dict:
     """The least-noise robust controller at one e (see the module docstring); ``init`` of a
     lower order is padded with zeros (the same controller) to ``order``.
 
@@ -185,8 +185,14 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
     from ``init`` (or the PI start), restarted once from its end (a restarted simplex leaves
     the collapsed one's stall), then ``starts`` random perturbations of the best (one when
     ``init`` gives a feasible design).  ``feasible``: stable on the grid with radius < rho AND
-    the exact interval (:func:`gain_interval`) contains k_range."""
+    the exact interval (:func:`gain_interval`) contains k_range.
+
+    ``latencies``: further delays [s] the loop must be robustly stable at too (the same grid,
+    radius and interval conditions on each; the noise gains are d.latency's): the device's
+    actuation delay is not one number (the valves' DAC latches a frame's command up to one DAC
+    period after the frame instant: :func:`latch_delays`)."""
     plant = plant_polynomials(d)
+    plants = [plant] + [plant_polynomials(d.with_(latency=float(L))) for L in latencies]
     ks = np.linspace(k_range[0], k_range[1], n_k)
     G = abs(d.plant_gain)
     sigma_c = d.sigma_meas if sigma_command is None else sigma_command
@@ -195,8 +201,11 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
         g = [noise_gains(plant, p, k) for k in (k_range[0], 1.0, k_range[1])]
         return max(v[0] for v in g), max(v[1] for v in g)
 
+    def worst_radius(p):
+        return max(float(np.max(radii(q, p, ks))) for q in plants)
+
     def cost(p):
-        worst = float(np.max(radii(plant, p, ks)))
+        worst = worst_radius(p)
         if worst >= rho:
             return 100.0 + worst
         gx, gs = worst_gains(p)
@@ -216,10 +225,12 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
             best = r
     p = best.x
     gx, gs = worst_gains(p)
-    k1, k2 = gain_interval(plant, p)
+    ivs = [gain_interval(q, p) for q in plants]
+    k1, k2 = ((math.nan, math.nan) if any(math.isnan(v[0]) for v in ivs)
+              else (max(v[0] for v in ivs), min(v[1] for v in ivs)))
     return dict(coefficients=[float(v) for v in p],
                 feasible=bool(best.fun < 100.0 and k1 <= k_range[0] and k2 >= k_range[1]),
-                radius=float(np.max(radii(plant, p, ks))), noise_gain=gx,
+                radius=worst_radius(p), noise_gain=gx,
                 x_rms=sigma_c * gx, u_rms=sigma_c * gs / G,
                 gain_interval=[round(k1, 4), round(k2, 4)])
 

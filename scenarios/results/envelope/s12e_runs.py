@@ -1,0 +1,35 @@
+"""Runner of the s12-e single device runs (s12d_runs.py writing under /tmp/s12e/) (issue 16, the 60 fps row): one_run.py per spec, one JSON
+line per run appended to OUT_JSONL with the spec, the load at the end, the run's CPU (children's
+user + sys) and wall time, and run_point's record.
+Usage (repository root): python scenarios/results/envelope/s12d_runs.py OUT_JSONL NAME:E:F[:override,...] ...
+each run being
+    python scenarios/results/envelope/one_run.py 60 E F /tmp/s12e/NAME --law scheduled [overrides]
+(overrides comma-separated key=value, e.g. components.camera.parameters.seed=5 or
+components.controller.parameters.tuning=scenarios/results/envelope/s12d_tuned_n24.yaml)."""
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+out = sys.argv[1]
+for spec in sys.argv[2:]:
+    name, e, f, *rest = spec.split(":")
+    over = rest[0].split(",") if rest and rest[0] else []
+    cmd = [sys.executable, "scenarios/results/envelope/one_run.py", "60", e, f, f"/tmp/s12e/{name}", "--law",
+           "scheduled", *over]
+    c0, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    try:
+        result = json.loads(p.stdout.strip().splitlines()[-1])
+    except (json.JSONDecodeError, IndexError):
+        result = dict(status="error", stderr=p.stderr[-400:])
+    rec = dict(name=name, e=float(e), factor=float(f), args=over, load=" ".join(f"{v:.2f}" for v in os.getloadavg()),
+               cpu_s=round(c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime, 2), wall_s=round(time.time() - t0, 2),
+               result=result)
+    with open(out, "a") as fh:
+        fh.write(json.dumps(rec, default=str) + "\n")
+    o = result.get("outputs", {}) if isinstance(result, dict) else {}
+    print(name, e, f, o.get("status"), o.get("position_error_rms_um"), o.get("status_reason"), rec["wall_s"], flush=True)
