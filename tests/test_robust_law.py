@@ -7,6 +7,11 @@
   true/model gain 0.7 and 1.3 at every row up to its robust limit and at every log-midpoint
   between them (the interpolated design), unstable just outside its computed interval, and
   not robust at the top with the delay T it was designed for before session 12;
+* the exact periodic loop with the valves' DAC latch (the command of frame k acts at the
+  drive's next 1 kHz update, 0 / 1/3 / 2/3 ms after the frame instant at 60 fps) is the LTI
+  loop when the latch delays are 0, and with them moves the committed rows' 1.3 edge (the
+  latch is a real delay of the loop); the design searched for several delays at once
+  (``design(latencies=...)``) is robust at each of them where its start, s12-d's row, is not;
 * in closed loop with the TrackerController on the linear delayed saddle, the robust law
   holds the gain factors 0.7 and 1.3 at e T = 0.7 (42 1/s at 60 fps), where the shipped
   LQG schedule loses one of them;
@@ -28,7 +33,7 @@ from components.control.controller import TrackerController
 from components.control.design_plant import PlantDesign
 from components.control.robust_law import RobustLaw, design, gain_interval, pad, plant_polynomials
 from components.control.tuning import simulate_linear_loop
-from robust_loop import robust_loop_radius
+from robust_loop import latch_delays, periodic_radius, robust_loop_radius
 
 ROOT = Path(__file__).resolve().parents[1]
 TUNED = ROOT / "scenarios" / "tuned" / "hold_and_ramp.yaml"
@@ -38,6 +43,9 @@ EXPOSURE = float(yaml.safe_load((ROOT / "components" / "data" / "cameras.yaml").
 D = T - 0.5 * EXPOSURE  # the age of the position a frame shows when its command acts (15.67 ms)
 G = -1.87e-4            # the commissioned gain's order at the 60 fps levels [m/V]
 LAGS = (1.07e-4,)       # the commissioned valve lag [s]
+DAC_RATE = float(yaml.safe_load((ROOT / "components" / "data" / "drive_tue_dacs.yaml").read_text())
+                 ["dac"]["update_rate"]["value"])      # the valves' DAC update rate [Hz]
+S12D_ROWS = ROOT / "scenarios" / "results" / "envelope" / "s12d_tuned_k14.yaml"   # s12-d's [0.7, 1.4] rows
 
 
 def _rows(fps="60"):
@@ -68,6 +76,43 @@ def test_the_schedule_holds_the_gain_interval_at_its_rows_and_between_them():
     assert _radius(rows, r["strain_rate"], 1.03 * hi) > 1.0
     # and with the delay of a whole frame the same rows lose the 1.3 case near the top (47-50 1/s)
     assert any(_radius(rows, e, 1.3, latency=T) > 1.0 for e in (47.0, 48.5, 50.0))
+
+
+def test_the_latched_loop_is_the_lti_loop_without_the_latch_and_delays_it():
+    taus = latch_delays(T, DAC_RATE)
+    assert [round(v * 1e3, 4) for v in taus] == [0.0, 0.3333, 0.6667]
+    rows = _rows()
+    for e, k in ((30.0, 1.0), (45.0, 1.3), (50.0, 0.7)):
+        assert abs(periodic_radius(rows, T, e, k, LAGS, D, [0.0] * 3) - _radius(rows, e, k)) < 1e-9
+    # the latch is a delay: at 50 1/s the 1.3 case, stable without it, is not with it (s12-e)
+    assert _radius(rows, 50.0, 1.3) < 1.0 < periodic_radius(rows, T, 50.0, 1.3, LAGS, D, taus)
+
+
+@pytest.mark.slow
+def test_the_design_for_the_latch_delays_is_robust_at_each_of_them():
+    e = 49.0
+    d = PlantDesign(strain_rate=e, frame_period=T, latency=D, plant_gain=-7.2e-5, tau_valve=LAGS[0], tau_hydraulic=0.0)
+    old = yaml.safe_load(S12D_ROWS.read_text())["controller"]["robust_schedules"]["60"]
+    start = RobustLaw(old).coefficients(e)
+    extra = [D + v for v in latch_delays(T, DAC_RATE)[1:]]
+    assert robust_loop_radius([dict(strain_rate=e, coefficients=list(start))], T, e, 1.3, LAGS, extra[-1]) > 1.0
+    r = design(d, 0.15, (0.7, 1.3), init=start, order=5, sigma_command=1e-7, latencies=extra)
+    assert r["feasible"]
+    row = [dict(strain_rate=e, coefficients=r["coefficients"])]
+    for lat in [D] + extra:
+        for k in (0.7, 1.3):
+            assert robust_loop_radius(row, T, e, k, LAGS, lat) < 1.0, (lat, k)
+
+
+@pytest.mark.slow
+def test_the_design_for_a_faster_plant_e_is_robust_there():
+    e, r_e = 50.0, 1.03
+    d = PlantDesign(strain_rate=e, frame_period=T, latency=D, plant_gain=-7.2e-5, tau_valve=LAGS[0], tau_hydraulic=0.0)
+    start = RobustLaw(yaml.safe_load(S12D_ROWS.read_text())["controller"]["robust_schedules"]["60"]).coefficients(e)
+    on_plant = lambda c, k: gain_interval(plant_polynomials(d.with_(strain_rate=r_e * e)), c)[1] >= k
+    assert not on_plant(start, 1.3)            # s12-d's row at 50 1/s loses 1.3 on a plant 3 % faster
+    r = design(d, 0.15, (0.7, 1.3), init=start, order=5, sigma_command=1e-7, strain_rate_ratios=[r_e])
+    assert r["feasible"] and on_plant(np.asarray(r["coefficients"]), 1.3)
 
 
 def _controller(law, **kw):

@@ -176,7 +176,7 @@ def pi_start(eT: float, order: int = ORDER) -> np.ndarray:
 
 def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.99, init=None,
            starts: int = 2, seed: int = 0, order: int = ORDER, sigma_command: float | None = None,
-           n_k: int = 25, maxfev: int = 3000, latencies=()) -> dict:
+           n_k: int = 25, maxfev: int = 3000, latencies=(), strain_rate_ratios=()) -> dict:
     """The least-noise robust controller at one e (see the module docstring); ``init`` of a
     lower order is padded with zeros (the same controller) to ``order``.
 
@@ -190,9 +190,12 @@ def design(d: PlantDesign, delta_max: float, k_range=(0.7, 1.3), rho: float = 0.
     ``latencies``: further delays [s] the loop must be robustly stable at too (the same grid,
     radius and interval conditions on each; the noise gains are d.latency's): the device's
     actuation delay is not one number (the valves' DAC latches a frame's command up to one DAC
-    period after the frame instant: :func:`latch_delays`)."""
+    period after the frame instant).  ``strain_rate_ratios``: likewise for plants whose e is
+    r x d.strain_rate (the law runs the row at its estimate while the cell's e moves with the
+    pumps' pulses and the differential command)."""
     plant = plant_polynomials(d)
-    plants = [plant] + [plant_polynomials(d.with_(latency=float(L))) for L in latencies]
+    plants = ([plant] + [plant_polynomials(d.with_(latency=float(L))) for L in latencies]
+              + [plant_polynomials(d.with_(strain_rate=float(r) * d.strain_rate)) for r in strain_rate_ratios])
     ks = np.linspace(k_range[0], k_range[1], n_k)
     G = abs(d.plant_gain)
     sigma_c = d.sigma_meas if sigma_command is None else sigma_command
