@@ -33,16 +33,18 @@ for r in runs:
     groups.setdefault(v, []).append((r["e"], t, o.get("status") == "lost"))
 labels = {"base": "s12-d rows", "dac6k": "s12-d rows, 6 kHz DAC", "mean": "s12-d rows, mean pumps",
           "meandac6k": "mean pumps + 6 kHz", "latch": "rows robust to the latch", "latchtruee": "latch rows, true e",
-          "eratio": "rows robust to e x 1.03"}
+          "eratio": "rows robust to e x 1.03", "ideal": "s12-d rows, ideal camera",
+          "latchideal": "latch rows, ideal camera", "idealdac": "s12-d rows, ideal DAC", "latchidealdac": "latch rows, ideal DAC",
+          "latchdmax03": "latch rows, delta_max 0.3 V", "latchsteps5": "latch rows, 5 climb steps"}
 for i, (v, pts) in enumerate(sorted(groups.items())):
     for e, t, lost in pts:
-        b.plot(e + 0.06 * (i - 3), t, "x" if lost else "o", color=f"C{i}", ms=8)
-    b.plot([], [], "o", color=f"C{i}", label=labels.get(v, v))
+        b.plot(e + 0.04 * (i - 6), t, "x" if lost else "o", color=plt.cm.tab20(i), ms=8)
+    b.plot([], [], "o", color=plt.cm.tab20(i), label=labels.get(v, v))
 b.axhline(8.53, color="k", lw=0.8, ls="--")
 b.set_xlabel("hold e [1/s]")
 b.set_ylabel("loss time [s] (x), held to 8.53 s (o)")
 b.set_title("device, 1.3 case (hold from ~5.7 s)")
-b.legend(fontsize=7)
+b.legend(fontsize=6, ncol=2)
 fig.tight_layout()
 fig.savefig(E / "s12e_study.png", dpi=110)
 print("wrote", E / "s12e_study.png")
