@@ -1,9 +1,9 @@
-"""Runner of the s12-d single device runs (issue 16, the 60 fps row): one_run.py per spec, one JSON
-line per run appended to OUT_JSONL with the spec, the load at the end, the run's CPU (children's
-user + sys) and wall time, and run_point's record.
+"""Runner of the s12-d and s12-e single device runs (issue 16, the 60 fps row): one_run.py per spec,
+one JSON line per run appended to OUT_JSONL with the spec, the load at the end, the run's CPU
+(children's user + sys) and wall time, and run_point's record.
 Usage (repository root): python scenarios/results/envelope/s12d_runs.py OUT_JSONL NAME:E:F[:override,...] ...
-each run being
-    python scenarios/results/envelope/one_run.py 60 E F /tmp/s12d/NAME --law scheduled [overrides]
+each run being (PREFIX: s12e for an OUT_JSONL named s12e_*, else s12d)
+    python scenarios/results/envelope/one_run.py 60 E F /tmp/PREFIX/NAME --law scheduled [overrides]
 (overrides comma-separated key=value, e.g. components.camera.parameters.seed=5 or
 components.controller.parameters.tuning=scenarios/results/envelope/s12d_tuned_n24.yaml)."""
 import json
@@ -14,10 +14,11 @@ import sys
 import time
 
 out = sys.argv[1]
+prefix = "s12e" if os.path.basename(out).startswith("s12e_") else "s12d"
 for spec in sys.argv[2:]:
     name, e, f, *rest = spec.split(":")
     over = rest[0].split(",") if rest and rest[0] else []
-    cmd = [sys.executable, "scenarios/results/envelope/one_run.py", "60", e, f, f"/tmp/s12d/{name}", "--law",
+    cmd = [sys.executable, "scenarios/results/envelope/one_run.py", "60", e, f, f"/tmp/{prefix}/{name}", "--law",
            "scheduled", *over]
     c0, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.time()
     p = subprocess.run(cmd, capture_output=True, text=True)
