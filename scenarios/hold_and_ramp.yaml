@@ -8,16 +8,15 @@ description: >
   offset to trim.  Valve bias, plant gain, its schedule against e (the two-way valve's G falls
   with the flow; linearised at the gaps of a hold, which the membrane's 13-25 s slow mode
   keeps near the first level's balance) and the valve lag are commissioned at setup from the
-  chip and valve models (components.control.commissioning).  Control (issue 16): the LQG law
-  with the state predictor (scenarios/tuned/hold_and_ramp.yaml: weights and filter noise
-  robust to true/model G 0.7-1.3), the strain rate estimated from the commanded flows through
-  the chip and valve model (never read from the chip), G taken at that model's valve gap,
-  capture at e T = 0.3, then constant-level holds
-  up to the 60 fps envelope: 35.0 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's
-  (`cosim envelope`, scenarios/results/envelope.md; 36.8 1/s lost in the 0.7 case); the top
-  level is 0.934 uL/min, 35.0 1/s by the model.
+  chip and valve models (components.control.commissioning).  Control (issue 16): the scheduled
+  law (scenarios/tuned/hold_and_ramp.yaml: the predictor LQG below 30 1/s, the robust law above,
+  both for true/model G 0.7-1.3), e estimated from the commanded flows through the chip and
+  valve model (never read from the chip), capture at e T = 0.3, then constant-level holds up to
+  the 60 fps envelope: 49.31 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's
+  (`cosim envelope`, scenarios/results/envelope.md); the top level, 1.316 uL/min, is 49.3 1/s
+  by the model.
 assembly: components.device:STRETCHER
-duration: 13 s
+duration: 16 s
 seed: 0
 master: {type: hybrid, step: 50 ms, tolerance: 1e-3, method: Rodas}   # transport and cell co-integrated, steps at events (session 7); RODAS4: 0.018 um RMS from the reference against Radau's 0.021 um, 0.80x its simulation CPU (BENCHMARKS.md, issue 14 session 8)
 components:
@@ -31,17 +30,19 @@ components:
     parameters: {camera: bench_60fps, fidelity: render, seed: 2, roi_width: 256, roi_height: 240}
   controller:
     parameters:
-      law: lqg
+      law: scheduled
       tuning: scenarios/tuned/hold_and_ramp.yaml
       capture_eT: 0.3                # capture at e T = 0.3, then ramp
       q_cell_inject: 0.3 uL/min      # the thesis's 0.6 on top of the capture flow loses the cell
                                      # before capture (COVARIANCE at 3.43 s, e = 19.8 1/s)
-      levels:                        # constant-level holds up to the 60 fps envelope (35.0 1/s)
+      levels:                        # constant-level holds up to the 60 fps envelope (49.3 1/s)
         - {q: 0.5 uL/min, hold: 1.5 s}
         - {q: 0.585 uL/min, hold: 1.5 s}
         - {q: 0.684 uL/min, hold: 1.5 s}
         - {q: 0.8 uL/min, hold: 1.5 s}
         - {q: 0.934 uL/min, hold: 1.5 s}
+        - {q: 1.093 uL/min, hold: 1.5 s}
+        - {q: 1.316 uL/min, hold: 1.5 s}
 outputs: [transport.x, transport.y, controller.x_est, controller.y_est, controller.xs_est,
           controller.phase, controller.lost, controller.loss_reason, controller.loss_time,
           controller.loss_strain_rate, controller.capture_time, controller.level,

@@ -218,14 +218,18 @@ def trajectory_error(arrays: dict, ref: dict) -> dict:
 def realtime(quick: bool, log) -> dict:
     """Real-time factors (device time / wall time of the simulation itself, summary.json's
     ``device_time_s`` / ``wall_time_s``; and per CPU second, the master's ``cpu_time_s``) of
-    hold_and_ramp, ideal and rendered camera, for Gauss-Seidel at 1 ms, the hybrid master
+    the whole hold_and_ramp run (its own duration; 4 s with ``quick``), ideal and rendered
+    camera, for Gauss-Seidel at 1 ms, the hybrid master
     (compiled, jit; transport and cell co-integrated, steps at events, at most 50 ms apart) as
     the main job runs it (RODAS4 with its compiled C step, issue 14 sessions 8-9), with the same
     RODAS4 step in Python (``compiled_step: false``), with Radau (the session-7 default) and
     with CVODES at tolerance 1e-4 (state events on its output grid, redone by Radau),
     interleaved in this process, each with its cell-trajectory error against HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
     hybrid master through the valves' ``held_inputs``), so the reference is the same model."""
-    dur = "duration=4 s" if quick else "duration=12 s"
+    import yaml
+
+    main_job = yaml.safe_load((SCEN / "hold_and_ramp.yaml").read_text())["duration"]   # the whole main job
+    dur = "duration=4 s" if quick else f"duration={main_job}"
     masters = {"reference": HR_REFERENCE,
                "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
                "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas}" % HR_HYBRID_STEP,
