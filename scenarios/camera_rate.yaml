@@ -24,6 +24,7 @@ base: hold_and_ramp.yaml
 method: list
 set:
   duration: 11.5 s
+  components.controller.parameters.law: lqg     # pinned: the main job's law before session 12 (scheduled since)
   components.camera.parameters.camera: kodak_sr_1000
   components.camera.parameters.contrast: brightfield
   components.camera.parameters.fidelity: ideal

@@ -20,6 +20,7 @@ samples: 12
 seed: 0
 set:
   duration: 10 s
+  components.controller.parameters.law: lqg     # pinned: the main job's law before session 12 (scheduled since)
   components.cell.parameters.G: 380 Pa
   components.camera.parameters.fidelity: ideal
   components.controller.parameters.capture_timeout: 6 s

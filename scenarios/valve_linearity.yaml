@@ -14,6 +14,7 @@ base: hold_and_ramp.yaml
 method: list
 set:
   duration: 11.5 s
+  components.controller.parameters.law: lqg     # pinned: the main job's law before session 12 (scheduled since)
   components.camera.parameters.fidelity: ideal
   components.camera.parameters.roi_width: 256
   components.camera.parameters.roi_height: 120
