@@ -113,13 +113,14 @@ def test_the_nominal_gain_envelope_reads_the_case_of_gain_factor_one():
 
 def _auto_plan(reach):
     """A Plan with the default (auto) capture e T and steps whose commissioning can bias the
-    valves for a first level up to ``reach`` [1/s] (the set-up stubbed by that rule)."""
+    valves for a first level up to ``reach`` [1/s]: the commissioning's one-level set-up (seconds
+    per call) replaced by that rule, so the choice of steps is tested on its own."""
     from argparse import Namespace
 
     from components.control.envelope import Plan
 
     plan = Plan.__new__(Plan)
-    plan.args = Namespace(capture_eT=None, steps=None)
+    plan.args = Namespace(capture_eT=None, steps=None, capture_budget=None)
     plan._reach, plan._bias_ok = {}, {}
     plan._biasable = lambda fps, e: e <= reach
     return plan
@@ -141,7 +142,8 @@ def test_auto_steps_are_the_fewest_whose_first_step_the_valves_can_be_biased_for
     first = lambda k: e_cap * (e / e_cap) ** (1.0 / k)
     assert n >= MIN_STEPS and first(n) <= FIRST_STEP_MARGIN * reach * (1 + 1e-6)
     assert n == MIN_STEPS or first(n - 1) > FIRST_STEP_MARGIN * reach
-    assert abs(plan.first_level_reach(fps) / reach - 1.0) < 0.011 if n > MIN_STEPS else True
+    if n > MIN_STEPS:                     # the bisection ran: it finds the reach to its 1 %
+        assert abs(plan.first_level_reach(fps) / reach - 1.0) < 0.011
     plan.args.steps, plan.args.capture_eT = 4, 0.2
     assert plan.steps(fps, e) == 4 and plan.capture_eT(fps) == 0.2
 

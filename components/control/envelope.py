@@ -130,7 +130,7 @@ class Plan:
     def capture_budget(self, fps: float) -> float:
         """``--capture-budget`` [s], or (auto) the longer of 3 s and 120 frames (8 s at 15 fps,
         where the confirmed track and the low-e capture need that many frames)."""
-        v = getattr(self.args, "capture_budget", None)
+        v = self.args.capture_budget
         return float(v) if v is not None else max(3.0, 120.0 / fps)
 
     def steps(self, fps: float, e: float) -> int:
@@ -272,7 +272,7 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
               "camera": args.camera, "fps": {}}
 
     def run_many(jobs):
-        """[(fps, law, e, f)] -> records, in parallel on the pool."""
+        """[(fps, law, e, f, steps)] -> records, in parallel on the pool."""
         ovs = [plan.overrides(*j) for j in jobs]
         if pool is None:
             return [run_point(str(scenario), ov, OUTPUTS) for ov in ovs]
@@ -292,9 +292,9 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
                     t0 = time.perf_counter()
                     # the nominal case first; the gain-error cases only where it held
                     ns = [plan.steps(fps, e) for e in es]
-                    first = run_many([(fps, law, e, factors[0]) for e in es])
+                    first = run_many([(fps, law, e, factors[0], n) for e, n in zip(es, ns)])
                     more = [i for i, c in enumerate(first) if _held(c, ns[i])]
-                    rest = iter(run_many([(fps, law, es[i], f) for i in more for f in factors[1:]]))
+                    rest = iter(run_many([(fps, law, es[i], f, ns[i]) for i in more for f in factors[1:]]))
                     held = []
                     for i, e in enumerate(es):
                         cases = [first[i]] + ([next(rest) for _ in factors[1:]] if i in more else [])
@@ -321,9 +321,10 @@ def envelope(scenario: Path, args, log=print, save=None) -> dict:
                     nominal = lo_ok["cases"][0]
                     entry["measured_e_per_s"] = nominal["highest_strain_rate_held_per_s"]
                     entry["rms_um"] = nominal["position_error_rms_um"]
-                    half = run_many([(fps, law, 0.5 * e_max, factors[0])])[0]
+                    n_half = plan.steps(fps, 0.5 * e_max)
+                    half = run_many([(fps, law, 0.5 * e_max, factors[0], n_half)])[0]
                     entry["rms_half_um"] = half.get("outputs", {}).get("position_error_rms_um") \
-                        if _held(half, plan.steps(fps, 0.5 * e_max)) else None
+                        if _held(half, n_half) else None
                 row["laws"][law] = entry
                 log(f"  {fps:g} fps {law}: e_max {e_max:.1f} 1/s (bracket {lo:.1f}..{hi:.1f}), "
                     f"RMS at half {entry['rms_half_um']}")
