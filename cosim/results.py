@@ -211,16 +211,31 @@ class ResultsStream:
             self.flush()
 
     def flush(self) -> None:
-        """Write the buffered rows and flush; safe to repeat after an interruption inside it."""
+        """Write the buffered rows and flush; safe to repeat after an interruption inside it.
+
+        With too little room for the whole buffer, the rows that fit are written first, then the
+        stream stops (a batch grows with the flush interval, so a loaded machine must not lose
+        more of the run than an idle one)."""
         if self.failed or not self._times:
             return
         start = time.monotonic()
-        n = self._written + len(self._times)
-        data = np.array(self._rows).reshape(len(self._times), len(self.refs))
-        self._check_room(8 * data.size + 8 * len(self._times))
+        row_bytes = 8 * (len(self.refs) + 1)
+        fit = self._rows_that_fit(row_bytes)
+        if fit < len(self._times):
+            if fit:
+                self._write(fit)
+            self._check_room(row_bytes * len(self._times))
+        self._write(len(self._times))
+        self._last_flush = time.monotonic()
+        self._interval = max(self.FLUSH_INTERVAL, (self._last_flush - start) / self.FLUSH_COST)
+
+    def _write(self, count: int) -> None:
+        """Append the first ``count`` buffered rows to the datasets and flush the file."""
+        n = self._written + count
+        data = np.array(self._rows[:count]).reshape(count, len(self.refs))
         try:
             columns = [_typed_column(c, kind) for c, kind in zip(data.T, self.types)]
-            for ds, column in zip([self._time, *self._datasets], [np.asarray(self._times), *columns]):
+            for ds, column in zip([self._time, *self._datasets], [np.asarray(self._times[:count]), *columns]):
                 if ds.shape[0] != n:
                     ds.resize((n,))
                 ds[self._written:n] = column
@@ -229,10 +244,13 @@ class ResultsStream:
             self._file.flush()
         except (OSError, RuntimeError) as exc:
             self._broken(exc)
-        self._written, self._t_on_disk = n, self._times[-1]
-        self._times, self._rows = [], []
-        self._last_flush = time.monotonic()
-        self._interval = max(self.FLUSH_INTERVAL, (self._last_flush - start) / self.FLUSH_COST)
+        self._written, self._t_on_disk = n, self._times[count - 1]
+        del self._times[:count], self._rows[:count]
+
+    def _rows_that_fit(self, row_bytes: int) -> int:
+        """Buffered rows that can be written keeping ``FREE_MARGIN`` plus four times their size free."""
+        free = shutil.disk_usage(self.path.parent).free
+        return int(min(len(self._times), max(0, free - self.FREE_MARGIN) // (4 * row_bytes)))
 
     def _kept(self) -> str:
         return "nothing kept" if self._t_on_disk is None else \
