@@ -146,10 +146,14 @@ def operating_point(asm: Assembly) -> np.ndarray:
     # the open-most balance: scan down from the open gap for the first sign change (a
     # high-gain coil also balances near the leak gap against kPa of chamber pressure)
     grid = np.geomspace(v.p.gap_open, v.p.gap_min * 1.0001, 60)
-    r = [residual(g) for g in grid]
-    k = next((j for j in range(1, len(grid)) if r[j - 1] * r[j] <= 0), None)
-    g = brentq(residual, grid[k], grid[k - 1], xtol=1e-15, rtol=1e-13) if k is not None else \
-        grid[int(np.argmin(np.abs(r)))]
+    r = [residual(grid[0])]
+    for j in range(1, len(grid)):                    # stop at the first sign change
+        r.append(residual(grid[j]))
+        if r[j - 1] * r[j] <= 0:
+            g = brentq(residual, grid[j], grid[j - 1], xtol=1e-15, rtol=1e-13)
+            break
+    else:
+        g = grid[int(np.argmin(np.abs(r)))]
     y = settle(g)
     for k, valve in enumerate(valves):
         z = valve.core.equilibrium(d, y[("p_chamber_left", "p_chamber_right")[k]] - valve.preload_pressure)
