@@ -43,3 +43,23 @@ def test_trajectory_error_is_the_rms_distance_up_to_the_first_loss():
     x = np.where(t < 0.5, 3e-6, 1e-3)
     run = {"time": t, "transport.x": x, "transport.y": np.full_like(t, 4e-6), "controller.lost": lost}
     assert benchmarks.trajectory_error(run, ref)["position_rms_um"] == pytest.approx(5.0, rel=1e-9)
+
+
+def test_realtime_mean_pump_row_differs_from_the_default_hybrid_only_in_the_pumps_fidelity():
+    """The real-time row ``hybrid_mean_pumps`` is the main job's hybrid master on the same device
+    with both syringe pumps in mean fidelity, and nothing else changed: its resolved scenario
+    equals the ``hybrid`` row's with the two pumps' fidelity put back to pulse."""
+    import copy
+
+    from cosim.scenario import read_scenario
+    rows = benchmarks.realtime_variants()
+    resolved = {name: read_scenario(benchmarks.SCEN / "hold_and_ramp.yaml", rows[name])[1]
+                for name in ("hybrid", "hybrid_mean_pumps")}
+    pumps = ("pump_main", "pump_cell")
+    for pump in pumps:
+        assert resolved["hybrid"]["components"][pump]["parameters"]["fidelity"] == "pulse"
+        assert resolved["hybrid_mean_pumps"]["components"][pump]["parameters"]["fidelity"] == "mean"
+    back = copy.deepcopy(resolved["hybrid_mean_pumps"])
+    for pump in pumps:
+        back["components"][pump]["parameters"]["fidelity"] = "pulse"
+    assert back == resolved["hybrid"]

@@ -215,6 +215,28 @@ def trajectory_error(arrays: dict, ref: dict) -> dict:
     return {"position_rms_um": float(np.sqrt(np.mean(d2[sel]))) * 1e6}
 
 
+# the main job's pumps as continuous flow sources (SyringePump ``fidelity: mean``): the same
+# device without the stepper's micro-steps (scenarios/results/bench/i14_s13d/README.md)
+MEAN_PUMPS = ["components.pump_main.parameters.fidelity=mean", "components.pump_cell.parameters.fidelity=mean"]
+
+
+def realtime_variants() -> dict[str, list[str]]:
+    """The real-time rows: name -> the overrides of hold_and_ramp.yaml (camera and duration apart).
+    ``hybrid_mean_pumps`` is the default hybrid master on the device with ``MEAN_PUMPS``: a model
+    change, not a master, measured beside it so that its cost and its cell path against the
+    (pulse-pump) reference come from the same run."""
+    hybrid = "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas}" % HR_HYBRID_STEP
+    return {"reference": [HR_REFERENCE],
+            "gauss_seidel_1ms": ["master={type: gauss_seidel, step: 1 ms}"],
+            "hybrid": [hybrid],
+            "hybrid_mean_pumps": [hybrid, *MEAN_PUMPS],
+            "hybrid_python_step": ["master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas, "
+                                   "compiled_step: false}" % HR_HYBRID_STEP],
+            "hybrid_radau": ["master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP],
+            "hybrid_cvodes": ["master={type: hybrid, step: %r s, tolerance: 1e-4, jit: true, method: CVODES}"
+                              % HR_HYBRID_STEP]}
+
+
 def realtime(quick: bool, log) -> dict:
     """Real-time factors (device time / wall time of the simulation itself, summary.json's
     ``device_time_s`` / ``wall_time_s``; and per CPU second, the master's ``cpu_time_s``) of
@@ -223,28 +245,22 @@ def realtime(quick: bool, log) -> dict:
     (compiled, jit; transport and cell co-integrated, steps at events, at most 50 ms apart) as
     the main job runs it (RODAS4 with its compiled C step, issue 14 sessions 8-9), with the same
     RODAS4 step in Python (``compiled_step: false``), with Radau (the session-7 default) and
-    with CVODES at tolerance 1e-4 (state events on its output grid, redone by Radau),
+    with CVODES at tolerance 1e-4 (state events on its output grid, redone by Radau), and the
+    default hybrid master on the device with continuous-flow pumps (``realtime_variants``),
     interleaved in this process, each with its cell-trajectory error against HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
     hybrid master through the valves' ``held_inputs``), so the reference is the same model."""
     import yaml
 
     main_job = yaml.safe_load((SCEN / "hold_and_ramp.yaml").read_text())["duration"]   # the whole main job
     dur = "duration=4 s" if quick else f"duration={main_job}"
-    masters = {"reference": HR_REFERENCE,
-               "gauss_seidel_1ms": "master={type: gauss_seidel, step: 1 ms}",
-               "hybrid": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas}" % HR_HYBRID_STEP,
-               "hybrid_python_step": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true, method: Rodas, "
-                                     "compiled_step: false}" % HR_HYBRID_STEP,
-               "hybrid_radau": "master={type: hybrid, step: %r s, tolerance: 1e-3, jit: true}" % HR_HYBRID_STEP,
-               "hybrid_cvodes": "master={type: hybrid, step: %r s, tolerance: 1e-4, jit: true, method: CVODES}"
-                                % HR_HYBRID_STEP}
+    masters = realtime_variants()
     out = {"setup": f"hold_and_ramp.yaml, {dur.split('=')[1]}, reference {HR_REFERENCE.split('=', 1)[1]}, "
                     f"load {'%.2f %.2f %.2f' % os.getloadavg()} at start"}
     for camera in ("ideal", "render"):
         out[camera] = {}
         ref = None
         for name, master in masters.items():
-            _, arr, err, o = run(SCEN / "hold_and_ramp.yaml", [dur, f"components.camera.parameters.fidelity={camera}", master])
+            _, arr, err, o = run(SCEN / "hold_and_ramp.yaml", [dur, f"components.camera.parameters.fidelity={camera}", *master])
             s = o.summary
             ref = arr if name == "reference" else ref
             cpu = o.stats.get("cpu_time_s")
@@ -398,12 +414,12 @@ def markdown(rows, ratios, info, extra, command) -> str:
     if rt:
         L += ["## Real time (main job)", "", rt["setup"] + "; device time / wall time of the simulation (summary.json), "
               "masters interleaved in one process:", "",
-              "| camera | master | real-time factor | per CPU s | wall [s] | master steps | capture [s] | loss [s] | "
-              "position vs reference, RMS [um] | error |", "|---|---|---|---|---|---|---|---|---|---|"]
+              "| camera | master | real-time factor | per CPU s | wall [s] | master steps | solver steps | capture [s] | "
+              "loss [s] | position vs reference, RMS [um] | error |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for camera in ("ideal", "render"):
             for name, r in rt[camera].items():
                 L.append(f"| {camera} | {name} | {_fmt(r['realtime'])} | {_fmt(r.get('realtime_cpu'))} | "
-                         f"{_fmt(r['wall_s'])} | {_fmt(r.get('master_steps'))} | "
+                         f"{_fmt(r['wall_s'])} | {_fmt(r.get('master_steps'))} | {_fmt(r.get('solver_steps'))} | "
                          f"{_fmt(r['capture_time_s'])} | {_fmt(r['loss_time_s'])} | "
                          f"{_fmt(r.get('position_rms_um'))} | {r['error'] or ''} |")
         L.append("")
