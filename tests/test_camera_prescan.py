@@ -103,3 +103,25 @@ def test_cached_cell_free_draw_is_the_drawn_background():
             misses.append(r.light_misses(cell))
             assert np.array_equal(r.expected(cell), r.expected(None)) or not misses[-1], x
         assert any(misses) and not all(misses) and not r.light_misses(CellState(0.0, 0.0, 0.0, a, b, 0.0))
+
+
+def test_a_frame_the_cells_light_misses_is_not_drawn_unless_kept():
+    """A rendered frame whose cell lies 300 um outside the ROI (its light misses it) is not found
+    and draws nothing from the camera's generator (its state is unchanged); the same frame kept
+    (keep_every) is drawn whole and pre-scanned as before, and a cell in view is still found."""
+    a, b = axes_for(0.05, 5e-6)
+    for keep_every, drawn in ((0, False), (1, True)):
+        cam = Camera("cam", camera="bench_60fps", contrast="fluorescent", seed=4, keep_every=keep_every,
+                     background_frames=1)
+        cam.set_inputs({"x": 300e-6, "y": 0.0, "a": a, "b": b, "angle": 0.0})
+        state = cam.rng.bit_generator.state
+        cam.sample(0.0, cam.u.copy())
+        assert cam.queue.popleft()[2] is None
+        assert (cam.rng.bit_generator.state != state) == drawn
+        assert cam.last_measurement.status == ("prescan" if drawn else "no_light")
+        if drawn:
+            frame = cam.kept[-1][1]
+            assert frame.shape == (cam.renderer.sensor.height, cam.renderer.sensor.width)
+        cam.set_inputs({"x": 0.0, "y": 0.0, "a": a, "b": b, "angle": 0.0})
+        cam.sample(cam.sample_period, cam.u.copy())
+        assert cam.queue.popleft()[2] is not None

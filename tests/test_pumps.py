@@ -112,10 +112,12 @@ def test_profile_breakpoints_are_events():
     assert pump.next_event_time(5.0) is None
 
 
-def test_pulse_micro_step_instants_are_events_on_constant_and_ramped_segments():
-    """Each event is the instant the ideal volume reaches the next k dV: checked against the
-    profile's exact integral (the count advanced as the master's time_event does)."""
-    pump = SyringePump("p", profile=PROFILE, syringe_volume=250e-9, stroke=60e-3, reproducibility=0.0)
+@pytest.mark.parametrize("phase", [0.0, 0.5, 0.9])
+def test_pulse_micro_step_instants_are_events_on_constant_and_ramped_segments(phase):
+    """Each event is the instant the ideal volume reaches the next (k - phi) dV: checked against
+    the profile's exact integral (the count advanced as the master's time_event does)."""
+    pump = SyringePump("p", profile=PROFILE, syringe_volume=250e-9, stroke=60e-3, reproducibility=0.0,
+                       step_phase=phase)
     t, instants = 0.0, []
     while (te := pump.next_event_time(t)) is not None:
         pump.x[0] = pump.profile.integral(te)
@@ -123,9 +125,9 @@ def test_pulse_micro_step_instants_are_events_on_constant_and_ramped_segments():
         instants.append(te)
         t = te
     steps = [te for te in instants if te not in (2.0, 5.0)]
-    assert len(steps) == math.floor(pump.profile.integral(5.0) / pump.step_volume + 1e-9)
+    assert len(steps) == math.floor(pump.profile.integral(5.0) / pump.step_volume + phase + 1e-9)
     levels = np.array([pump.profile.integral(te) for te in steps]) / pump.step_volume
-    np.testing.assert_allclose(levels, np.arange(1, len(steps) + 1), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(levels, np.arange(1, len(steps) + 1) - phase, rtol=0, atol=1e-9)
 
 
 def test_end_of_stroke_stalls():
@@ -143,22 +145,24 @@ def test_bad_profile_raises():
         SyringePump("p", mode="bogus")
 
 
-def test_micro_step_rise_is_the_critically_damped_step_response():
-    """One micro-step at t1 = dV / Q: V(t) = dV [1 - (1 + w s) exp(-w s)], s = t - t1."""
+@pytest.mark.parametrize("phase", [0.0, 0.4])
+def test_micro_step_rise_is_the_critically_damped_step_response(phase):
+    """One micro-step at t1 = (1 - phi) dV / Q: V(t) = dV [1 - (1 + w s) exp(-w s)], s = t - t1."""
     f_n = 150.0
     w = 2 * math.pi * f_n
     probe = SyringePump("p", reproducibility=0.0)
     Q = probe.step_volume / 0.5                       # one step every 0.5 s
     pump = SyringePump("p", reproducibility=0.0, profile=f"{Q} m^3/s",
-                       step_natural_frequency=f_n)
+                       step_natural_frequency=f_n, step_phase=phase)
+    t1 = 0.5 * (1 - phase)
     dt = 1.7e-4
-    rec = run(pump, [dt] * int(0.53 / dt))
+    rec = run(pump, [dt] * int((t1 + 0.03) / dt))
     t, vol = rec[:, 0], rec[:, 3]
-    s = np.clip(t - 0.5, 0.0, None)
-    expected = np.where(t > 0.5, pump.step_volume * (1 - (1 + w * s) * np.exp(-w * s)), 0.0)
+    s = np.clip(t - t1, 0.0, None)
+    expected = np.where(t > t1, pump.step_volume * (1 - (1 + w * s) * np.exp(-w * s)), 0.0)
     np.testing.assert_allclose(vol, expected, rtol=0, atol=1e-9 * pump.step_volume)
     # a few ms: 10-90 % rise 3.36 / w
-    t10, t90 = (t[np.argmax(vol >= f * pump.step_volume)] - 0.5 for f in (0.1, 0.9))
+    t10, t90 = (t[np.argmax(vol >= f * pump.step_volume)] - t1 for f in (0.1, 0.9))
     assert t90 - t10 == pytest.approx(3.357 / w, abs=2 * dt)
 
 

@@ -18,7 +18,12 @@ Fidelity.  ``render``: every frame is rendered (components.camera.render) and an
 been found (the analysis falls back to the full frame if the cell is not in the window);
 a frame without a window (no cell found in the last) is first drawn as 4 x 4 bin sums and
 made and analysed only if a bin excess could hold a cell (:class:`Prescan`: a cell-free frame
-then costs the bins' draws instead of the ROI's); the cell's expected image comes from its cached
+then costs the bins' draws instead of the ROI's); a frame the cell's light misses altogether
+(its patch outside the ROI: the frames before the cell arrives) is not drawn unless it is kept,
+and is not found: the analysis finds a cell only at a denoised peak above 10 sigma_d
+(image_analysis step 4), which the sensor noise alone reaches with a probability below 1e-18 per
+frame (0 full-analysis false alarms in 2600 cell-free frames, scenarios/results/bench/i14_s9c),
+so only the random stream differs (issue 14, session 13: 224 of the main job's 961 frames); the cell's expected image comes from its cached
 pixel-integrated profile (render.CellProfile: rebuilt when the shape moves its boundary by more
 than 3e-4 px, exact in position and motion); the window's expected image, shot noise (exact
 Poisson, from the seeded generator), read noise and ADC are one compiled call
@@ -272,9 +277,14 @@ class Camera(DiscreteComponent):
             step = math.hypot(cell.vx, cell.vy) * self.sample_period / r.p
             window = window_half_width(last.a, step, r.objective.psf_sigma / r.p, self.p.sigma_denoise)
         keep = self.last_frames is not None or self.p.keep_every
+        every = int(self.p.keep_every)
+        stored = self.last_frames is not None or (every and (self.frames_taken - 1) % every == 0)   # this frame is kept
         win = analysis_window((r.sensor.height, r.sensor.width), hint, window)
         m = None
-        if win is None:                 # the whole ROI: its bin sums first (Prescan)
+        if win is None and not stored and r.light_misses(cell):
+            # the cell's light misses the ROI: a cell-free frame, not drawn (module docstring, Fidelity)
+            m, frame = Measurement(False, "no_light"), None
+        elif win is None:               # the whole ROI: its bin sums first (Prescan)
             sums, pixels = r.draw_binned(None if r.light_misses(cell) else r.expected(cell), self.rng, Prescan.BIN)
             if self.prescan.fires(sums):
                 frame, complete = pixels(), None

@@ -14,8 +14,13 @@ discrete micro-steps of length delta = full_step / microstepping.  Each micro-st
 the volume dV = A delta (A = volume/stroke).  At a commanded mean flow Q the steps come at
 the frequency f = v / delta = Q / dV, so at low rates the flow is a pulse train.  The model
 keeps the *ideal* (continuous) delivered volume V*(t) = gain * int Q_cmd dt as its state and
-delivers n dV, n = floor(V*/dV), through the rise below (``fidelity="pulse"``) or V* itself
-(``fidelity="mean"``).  Each step is an exact volume increment, so the delivered volume is
+delivers n dV, n = floor(V*/dV + phi), through the rise below (``fidelity="pulse"``) or V* itself
+(``fidelity="mean"``).  phi (``step_phase``, 0 <= phi < 1) is the fraction of a micro-step the
+pusher has already travelled at t = 0, i.e. where the motor sits between two micro-steps when
+the pump starts (a detail of its firmware, not in the PHD 2000 specification): with phi = 0 the
+first micro-step comes once V* reaches dV and the staircase lags V* by dV/2 on average (half a
+micro-step period in time: 50 ms at 0.5 uL/min with the 250 uL syringe); phi = 1/2 centres it
+on V*; averaged over a uniformly distributed phi it is V*, the mean fidelity.  Each step is an exact volume increment, so the delivered volume is
 exact at any macro step.
 
 Micro-step rise (``fidelity="pulse"``): the pusher does not jump; each micro-step is the step
@@ -24,12 +29,28 @@ overshoot) at the natural frequency f_n = ``step_natural_frequency``, w = 2 pi f
 
     V(t) = sum_k dV [1 - (1 + w s_k) exp(-w s_k)],   s_k = t - t_k  (t_k: k-th step time)
 
-i.e. the delivered volume obeys V'' + 2 w V' + w^2 V = w^2 n dV, n = floor(V*/dV) the micro-steps
-taken.  Default f_n 150 Hz: 10-90 % rise 3.36/w = 3.6 ms, within 5 % after 4.74/w =
+i.e. the delivered volume obeys V'' + 2 w V' + w^2 V = w^2 n dV, n = floor(V*/dV + phi) the
+micro-steps taken.  Default f_n 150 Hz: 10-90 % rise 3.36/w = 3.6 ms, within 5 % after 4.74/w =
 5.0 ms ("a few ms"; a stepper-driven carriage rings near 100 Hz, electronics.stackexchange
 174029; the lead screw's friction is taken to damp it critically - an assumption, no PHD 2000
 datasheet value).  ``step_natural_frequency`` of the order of 1e5 Hz recovers the
 instantaneous staircase.
+
+Where f_n would come from (issue 14, session 13; scenarios/results/bench/i14_s13d/README.md):
+the rotor's small-amplitude resonance f_n = sqrt(k / J) / (2 pi), k = N_r T_h its stiffness
+about a (micro-)step position (D. W. Jones, Control of Stepping Motors, "Resonance").  A
+NEMA 17 motor (T_h 0.4 N m, N_r = 50 teeth, rotor 54 g cm^2, catalogue values) gives
+k = 20 N m/rad and f_n ~ 300 Hz; the lead screw's inertia (~1.5 g cm^2 for 6 x 150 mm steel)
+and the liquid's load (p A ~ 1e-5 N at a few Pa on the 250 uL barrel's 4.2 mm^2, ~1e-9 N m at
+the screw) hardly move it.  So the default is within 2x of a catalogue value; its critical
+damping is not: a stepper rings at every step (it is lightly damped), and what damps this one
+is the Coulomb friction of the guide rods and the plunger seal, which also makes real pumps
+stick and slip.  Measured flow from syringe pumps fluctuates at the step frequency (Li et al.,
+Lab Chip 14, 744 (2014)) and by more than this model's ripple: coefficient of variation 0.07
+with lubricated guide rods, up to 0.34 without, at 5-100 uL/min (Leuthner and Hayden, Lab Chip
+24 (2024), d3lc00698k).  For the cell the rise's shape does not matter: the main job with
+f_n = 1500 Hz (a 10x faster rise) gives capture, levels, held RMS and D per level within the
+camera-seed spread of 150 Hz's; what matters is the micro-step volume dV and its rate.
 
 States, pulse fidelity: (V*, n, V, V') -- the ideal volume, the micro-step count, the delivered
 volume and flow.  ``do_step`` propagates the oscillator exactly between steps, the step times
@@ -38,7 +59,8 @@ then the mean flow over the step (volume(t+dt) - volume(t) = q dt).  The continu
 (hybrid and monolithic masters, and its CasADi twin) is the same ODE, smooth between steps:
 dV*/dt = gain Q_cmd, dn/dt = 0, V'' = w^2 (n dV - V) - 2 w V', q = V'; each micro-step instant
 (V* reaching the next k dV, for a held command or a profile segment in closed form) is a time
-event (``next_event_time``) at which ``time_event`` adds the step to n.
+event (``next_event_time``) at which ``time_event`` adds the step to n; micro-step k comes when V*
+reaches (k - phi) dV.
 
 Step size: not given in the thesis.  Default 3.175 um per full step (200-step/rev motor on a
 0.635 mm = 40 TPI lead screw) with 1/16 micro-stepping, 0.198 um per micro-step -- an
@@ -178,6 +200,8 @@ class SyringePump(ContinuousComponent):
         parameter("fidelity", "", "pulse", "'pulse' (discrete micro-steps) or 'mean' (continuous)", type="string"),
         parameter("step_natural_frequency", "Hz", 150.0, "critically damped micro-step response (assumed, a few ms rise)",
                   min=1.0, max=1e6),
+        parameter("step_phase", "1", 0.0, "fraction of a micro-step travelled at t = 0 (0 <= phi < 1; pulse)",
+                  min=0.0, max=1.0),
         parameter("compliance", "m^3/Pa", 0.0, "syringe/plunger compliance, documentation only: give it to ChipNetwork", min=0.0, max=1e-9),
         input("q_command", "m^3/s", 0.0, "commanded flow (follow mode)"),
         output("q", "m^3/s", 0.0, "mean delivered flow over the last step", nominal=1e-12, mean_over_step=True),
@@ -198,6 +222,9 @@ class SyringePump(ContinuousComponent):
             raise ParameterError("mode", p.mode, "mode must be 'profile' or 'follow'")
         if p.fidelity not in ("pulse", "mean"):
             raise ParameterError("fidelity", p.fidelity, "fidelity must be 'pulse' or 'mean'")
+        if not 0.0 <= p.step_phase < 1.0:
+            raise ParameterError("step_phase", p.step_phase, "the micro-step phase must lie in [0, 1)")
+        self.phase = float(p.step_phase)
         self.area = p.syringe_volume / p.stroke  # m^3 per m of travel
         self.microstep = p.full_step / p.microstepping
         self.step_volume = self.area * self.microstep
@@ -221,8 +248,8 @@ class SyringePump(ContinuousComponent):
         return min(max(v, 0.0), self.fill)
 
     def _count(self, v: float, pulling: bool = False) -> int:
-        """Micro-steps taken at ideal volume v: floor(v/dV); pulling, a level reached counts as passed."""
-        r = v / self.step_volume
+        """Micro-steps taken at ideal volume v: floor(v/dV + phi); pulling, a level reached counts as passed."""
+        r = v / self.step_volume + self.phase
         return math.ceil(r - self._TOL) - 1 if pulling else math.floor(r + self._TOL)
 
     # ---- continuous form ------------------------------------------------------------
@@ -264,7 +291,7 @@ class SyringePump(ContinuousComponent):
         if self.pulse:
             q = self.ideal_flow(t, self.x, self.u)
             v, n = float(self.x[0]), float(self.x[1])
-            target = (n + 1) * self.step_volume if q > 0 else n * self.step_volume
+            target = (n + 1 - self.phase if q > 0 else n - self.phase) * self.step_volume
             if q != 0 and 0 <= target <= self.fill:
                 dv = (target - v) / self.gain
                 s = dv / q * self.gain if self.profile is None else self.profile.time_to_deliver(t, dv)
@@ -290,12 +317,12 @@ class SyringePump(ContinuousComponent):
 
     def _rise(self, n0, lag, v0, v1, dt):
         """(count, lag) after dt, lag = (n dV - V, -V'); the staircase steps where V* (linear in
-        the step) crosses a level."""
+        the step) crosses a level (n - phi) dV."""
         dV, s_done = self.step_volume, 0.0
         n1 = self._count(v1, pulling=v1 < v0)
         sign = 1 if n1 > n0 else -1
         for n in range(n0 + 1, n1 + 1) if n1 > n0 else range(n0, n1, -1):
-            s = min(max((n * dV - v0) / (v1 - v0) * dt, s_done), dt)
+            s = min(max(((n - self.phase) * dV - v0) / (v1 - v0) * dt, s_done), dt)
             lag = self._ring(lag, s - s_done)
             lag = lag + np.array([sign * dV, 0.0])
             s_done = s
