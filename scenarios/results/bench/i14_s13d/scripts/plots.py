@@ -60,12 +60,14 @@ fig.tight_layout()
 fig.savefig(D.parent / "cost_per_level.png", dpi=110)
 
 rows = [json.loads(x) for x in (D / "pump_study.jsonl").read_text().splitlines()]
+rows += [r for r in map(json.loads, (D / "pump_study_c2.jsonl").read_text().splitlines()) if r["variant"] == "phase05"]
 fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-colors = {"pulse": "C0", "mean": "C3", "f1500": "C2"}
+colors = {"pulse": "C0", "mean": "C3", "f1500": "C2", "phase05": "C4"}
 for r in rows:
     lv = [l["level"] for l in r["levels"]]
-    off = {"pulse": -0.15, "mean": 0.0, "f1500": 0.15}[r["variant"]]
-    lab = f"{r['variant']}" if r["seed"] == 2 else None
+    off = {"pulse": -0.2, "mean": 0.0, "f1500": 0.2, "phase05": -0.1}[r["variant"]]
+    lab = {"pulse": "pulse 150 Hz", "mean": "mean", "f1500": "pulse 1500 Hz",
+           "phase05": "pulse, step_phase 1/2"}[r["variant"]] if r["seed"] == 2 else None
     axes[0].plot(np.array(lv) + off, [l["x_rms_um"] for l in r["levels"]], "o", color=colors[r["variant"]], label=lab)
     axes[1].plot(np.array(lv) + off, [l["e_std"] for l in r["levels"]], "o", color=colors[r["variant"]], label=lab)
 axes[0].set(xlabel="level", ylabel="RMS of the true x while held [um]", title="held RMS per level, camera seeds 2 / 3 / 5")
