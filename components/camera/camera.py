@@ -21,10 +21,10 @@ made and analysed only if a bin excess could hold a cell (:class:`Prescan`: a ce
 then costs the bins' draws instead of the ROI's); a frame the cell's light misses altogether
 (its patch outside the ROI: the frames before the cell arrives) is not drawn unless it is kept,
 and is not found: the analysis finds a cell only at a denoised peak above 10 sigma_d
-(image_analysis step 4), which the sensor noise alone reaches with a probability below 1e-18 per
-frame (0 full-analysis false alarms in 2600 cell-free frames, scenarios/results/bench/i14_s9c),
-so only the random stream differs (issue 14, session 13: 224 of the main job's 961 frames); the cell's expected image comes from its cached
-pixel-integrated profile (render.CellProfile: rebuilt when the shape moves its boundary by more
+(image_analysis step 4), which Gaussian tails put below 1e-18 per frame for the sensor noise
+alone (0 full-analysis false alarms in 2600 cell-free frames, scenarios/results/bench/i14_s9c),
+so only the random stream differs (issue 14, session 13: 222 of the main job's 961 frames);
+the cell's expected image comes from its cached pixel-integrated profile (render.CellProfile: rebuilt when the shape moves its boundary by more
 than 3e-4 px, exact in position and motion); the window's expected image, shot noise (exact
 Poisson, from the seeded generator), read noise and ADC are one compiled call
 (render.Renderer.window_frame, components.camera.compiled_frame).  ``ideal``: no image; the measurement is the truth at the
