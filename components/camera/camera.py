@@ -24,10 +24,11 @@ and is not found: the analysis finds a cell only at a denoised peak above 10 sig
 (image_analysis step 4), which Gaussian tails put below 1e-18 per frame for the sensor noise
 alone (0 full-analysis false alarms in 2600 cell-free frames, scenarios/results/bench/i14_s9c),
 so only the random stream differs (issue 14, session 13: 222 of the main job's 961 frames);
-the cell's expected image comes from its cached pixel-integrated profile (render.CellProfile: rebuilt when the shape moves its boundary by more
-than 3e-4 px, exact in position and motion); the window's expected image, shot noise (exact
-Poisson, from the seeded generator), read noise and ADC are one compiled call
-(render.Renderer.window_frame, components.camera.compiled_frame).  ``ideal``: no image; the measurement is the truth at the
+the cell's expected image comes from its cached pixel-integrated profile (render.CellProfile:
+rebuilt when the shape moves its boundary by more than 3e-4 px, exact in position and motion);
+the window's expected image, shot noise (exact Poisson, from the seeded generator), read noise
+and ADC are one compiled call (render.Renderer.window_frame, components.camera.compiled_frame).
+``ideal``: no image; the measurement is the truth at the
 exposure midpoint plus the render mode's error, calibrated across D per objective / camera /
 contrast (components.camera.noise_model, components/data/camera_noise.json); the cell is found
 when its blurred outline lies inside the ROI.  In focus and in brightfield, the pixel-lattice part of the error

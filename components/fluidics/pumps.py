@@ -20,8 +20,10 @@ pusher has already travelled at t = 0, i.e. where the motor sits between two mic
 the pump starts (a detail of its firmware, not in the PHD 2000 specification): with phi = 0 the
 first micro-step comes once V* reaches dV and the staircase lags V* by dV/2 on average (half a
 micro-step period in time: 50 ms at 0.5 uL/min with the 250 uL syringe); phi = 1/2 centres it
-on V*; averaged over a uniformly distributed phi it is V*, the mean fidelity.  Each step is an exact volume increment, so the delivered volume is
-exact at any macro step.
+on V*; averaged over a uniformly distributed phi it is V*, the mean fidelity.  The main job
+captures at 3.917 s with phi = 0, 3.883 s with phi = 1/2 and 3.867 s in mean fidelity
+(scenarios/results/bench/i14_s13d/README.md).  Each step is an exact volume increment, so the
+delivered volume is exact at any macro step.
 
 Micro-step rise (``fidelity="pulse"``): the pusher does not jump; each micro-step is the step
 response of the motor and its load, taken critically damped (the fastest response without
