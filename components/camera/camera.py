@@ -4,10 +4,17 @@ Sources: thesis 4.3.6 (60 fps camera in the control loop), 4.4 (optics and Kodak
 field and memory limits, exposure down to 1/20000 s), 4.4.4 / appendix K (analysis),
 appendix C (15 fps AxioCam, 20 ms exposure); data in components/data/cameras.yaml.
 
-Timing.  Frame k is exposed over [t_k, t_k + t_exp], t_k = k / f_frame.  The cell's state
-at the exposure midpoint t_k + t_exp / 2 is x(t_k) + v t_exp / 2 with v the inputs vx, vy
-(or, if those are zero, the master's input derivatives); the renderer integrates the
-position over the exposure (motion blur, constant velocity).  The measurement is delivered,
+Timing.  Frame k is exposed over [t_k, t_k + t_exp], t_k = k / f_frame.  The camera is
+sampled at the exposure midpoint t_k + t_exp / 2 and images the cell's state there (its inputs
+at that instant, the master stopping there: it is the camera's event); the renderer integrates
+the position over the exposure about it (motion blur, constant velocity v, the inputs vx, vy or,
+if those are zero, the master's input derivatives).  Not the state at t_k extrapolated by
+v(t_k) t_exp / 2: the controller's command of t_k moves the stagnation point within the
+exposure (the valves' DAC latches it 0-0.67 ms after t_k at 60 fps, the membranes follow in
+~0.1 ms), which v(t_k) does not know; the extrapolation put e t_exp / 2 (s_{k-1} - s_{k-2}) more
+in each frame (s the commanded stagnation-point shift), which raised the 60 fps loop's gain at
+12-24 Hz by 11-16 % over the delayed-saddle model the controller is designed on (identified in
+closed loop at 44 and 50 1/s; scenarios/results/envelope.md, session 13, s13-a).  The measurement is delivered,
 i.e. the outputs change, at t_k + latency (latency = one frame period if the camera's is 0,
 never less than t_exp); t_meas is the exposure midpoint of the delivered frame.  Until the
 first delivery found = 0.  When the cell is not found the position outputs hold the last
@@ -63,7 +70,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from cosim.component import DiscreteComponent, ParameterError
+from cosim.component import DiscreteComponent, ParameterError, Status
 from cosim.variables import input, output, parameter
 
 from components.camera import compiled_analysis, compiled_frame, noise_model
@@ -228,6 +235,7 @@ class Camera(DiscreteComponent):
 
     # ---- sampling -------------------------------------------------------------------------
     def sample(self, t_k, u):
+        """Frame k, exposed from t_k; ``u`` the cell's state at the exposure midpoint (_do_step)."""
         x, y, z, a, b, ang, vx, vy = u
         if vx == 0.0 and vy == 0.0:
             vx, vy = self.du[0], self.du[1]
@@ -239,7 +247,7 @@ class Camera(DiscreteComponent):
         elif min(a, b) <= 0.0:
             meas = None  # no cell to image (an SSP runner starts every connection at 0)
         else:
-            cell = CellState(x + vx * te / 2, y + vy * te / 2, z, max(a, b), min(a, b),
+            cell = CellState(x, y, z, max(a, b), min(a, b),
                              ang if a >= b else ang + math.pi / 2, vx, vy)
             if self.p.focus_tracking:
                 self.renderer.scene.z_focus = z
@@ -354,8 +362,14 @@ class Camera(DiscreteComponent):
 
     # ---- delivery -------------------------------------------------------------------------------
     def _do_step(self, t, dt):
-        status = super()._do_step(t, dt)
-        eps = 1e-9 * self.sample_period
+        """Frames whose exposure midpoint k T + t_exp / 2 is in [t, t + dt) (inputs there), then
+        the deliveries due by t + dt."""
+        T, h = self.sample_period, 0.5 * self.exposure
+        eps = 1e-9 * T
+        k = math.ceil((t - h - eps) / T)
+        while k * T + h < t + dt - eps:
+            self.sample(k * T, self.input_at(k * T + h - t))
+            k += 1
         while self.queue and self.queue[0][0] <= t + dt + eps:
             _, t_mid, meas = self.queue.popleft()
             self._out["t_meas"] = t_mid
@@ -364,10 +378,12 @@ class Camera(DiscreteComponent):
             else:
                 self._out.update(meas)
                 self._out["found"] = 1.0
-        return status
+        return Status.OK
 
     def next_event_time(self, t):
-        nxt = super().next_event_time(t)
+        """The next exposure midpoint or delivery after t."""
+        T, h = self.sample_period, 0.5 * self.exposure
+        nxt = (math.floor((t - h) / T + 1e-9) + 1) * T + h
         if self.queue and self.queue[0][0] > t:
             nxt = min(nxt, self.queue[0][0])
         return nxt
