@@ -57,6 +57,33 @@ def test_a_moving_cell_is_measured_at_the_exposure_midpoint():
         assert abs(o["y_meas"] - (3e-6 + v[1] * o["t_meas"])) < 0.08e-6
 
 
+def test_a_frame_shows_the_cell_at_its_exposure_midpoint_after_a_velocity_change_within_the_exposure():
+    """The controller's command of t_k moves the stagnation point within frame k's exposure (the
+    valves' DAC latches it 0-0.67 ms after t_k at 60 fps): the cell starts moving at 1 mm/s 0.5 ms
+    into the exposure, so at the midpoint (1 ms) it is 0.5 um on.  The camera steps to its events,
+    as the hybrid master does, and must image that state: extrapolating the exposure start's state
+    with the velocity there (0) gives x0, 0.5 um off (the camera before s13-a; it raised the 60 fps
+    loop's gain at 12-24 Hz by 11-16 %, scenarios/results/envelope.md, session 13, s13-a)."""
+    cam = Camera("cam", camera="bench_60fps", contrast="brightfield", seed=4)
+    T, te, x0, v = 1 / 60, cam.exposure, -2e-6, 1e-3
+    t_on, t_off = 3 * T + 0.5e-3, 3 * T + te
+    x_of = lambda t: x0 + v * min(max(t - t_on, 0.0), t_off - t_on)
+    v_of = lambda t: v if t_on <= t < t_off else 0.0
+    t, seen = 0.0, {}
+    while t < 0.1:
+        cam.set_inputs({"x": x_of(t), "y": 1e-6, "vx": v_of(t), "vy": 0.0, "a": 6e-6, "b": 6e-6})
+        dt = min(1e-3, cam.next_event_time(t) - t)
+        cam.do_step(t, dt)
+        t += dt
+        o = cam.get_outputs()
+        if o["found"]:
+            seen[round(o["t_meas"] * 1e6)] = o["x_meas"]
+    t_mid = 3 * T + te / 2
+    assert abs(seen[round(t_mid * 1e6)] - x_of(t_mid)) < 0.08e-6
+    assert abs(x_of(t_mid) - x0) == pytest.approx(0.5e-6)
+    assert abs(seen[round((2 * T + te / 2) * 1e6)] - x0) < 0.08e-6     # the frame before: at rest
+
+
 def test_no_cell_in_view_is_not_found_and_outputs_hold():
     cam = Camera("cam", camera="bench_60fps", contrast="brightfield", seed=3)
     rec = run(cam, 0.06, state={"x": 200e-6, "y": 0.0})

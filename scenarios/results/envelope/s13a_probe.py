@@ -13,11 +13,10 @@ Isolations (each one change, applied only while the robust law is in control):
                        the measured centroid on every frame with a cell found
     freeze_gap         G stops following the e model's valve gap from the first robust frame (the
                        gap quantised at that frame is kept)
-    camera_midpoint    the camera takes the cell's state AT the exposure midpoint t_k + t_exp / 2 (its
-                       sample instants shifted by t_exp / 2, the state passed back by v t_exp / 2 so
-                       that the camera's own extrapolation lands on it), instead of extrapolating the
-                       state at the exposure start t_k with the velocity there (which misses the
-                       command issued at t_k: the valves move the stagnation point ~0.1-0.8 ms after it)
+    camera_start       the camera before s13-a: sampled at the exposure START t_k, the midpoint state
+                       extrapolated as x(t_k) + v(t_k) t_exp / 2 with the velocity at t_k, which misses
+                       the command issued at t_k (the valves move the stagnation point ~0.1-0.8 ms
+                       after it); the camera since s13-a images the state at t_k + t_exp / 2
 Excitation (``--excite A``, volts): from ``--excite-from`` (default 5.8 s) a multisine of period 30
 frames (2, 4, .. 28 Hz, Schroeder phases, RMS A) is added to the differential command after the
 law and its limit (the valves get it); the law's history and the recorded ``applied`` carry
@@ -51,7 +50,7 @@ ap.add_argument("--excite", type=float, default=0.0)
 ap.add_argument("--excite-from", type=float, default=5.8)
 ap.add_argument("set", nargs="*")
 a = ap.parse_intermixed_args()
-unknown = set(a.iso) - {"tracker_true_gain", "no_gate", "freeze_gap", "camera_midpoint"}
+unknown = set(a.iso) - {"tracker_true_gain", "no_gate", "freeze_gap", "camera_start"}
 if unknown:
     raise SystemExit(f"unknown isolation {unknown}")
 
@@ -112,15 +111,16 @@ Orig.sample, Orig._x_model, Orig._follow_gap, Orig._law = sample, x_model, follo
 
 
 def camera_do_step(self, t, dt):
-    """Camera._do_step with the sample instants at k T + t_exp / 2 (isolation camera_midpoint)."""
+    """Camera._do_step before s13-a (isolation camera_start): sampled at k T, the state passed on
+    extrapolated by v t_exp / 2 with the velocity at k T."""
     T, h = self.sample_period, 0.5 * self.exposure
     eps = 1e-9 * T
-    k = math.ceil((t - h - eps) / T)
-    while k * T + h < t + dt - eps:
-        u = np.array(self.input_at(k * T + h - t), float)
+    k = math.ceil((t - eps) / T)
+    while k * T < t + dt - eps:
+        u = np.array(self.input_at(k * T - t), float)
         vx, vy = (u[6], u[7]) if (u[6] != 0.0 or u[7] != 0.0) else (self.du[0], self.du[1])
-        u[0] -= vx * h
-        u[1] -= vy * h
+        u[0] += vx * h
+        u[1] += vy * h
         self.sample(k * T, u)
         k += 1
     while self.queue and self.queue[0][0] <= t + dt + eps:
@@ -134,14 +134,14 @@ def camera_do_step(self, t, dt):
 
 
 def camera_next_event(self, t):
-    T, h = self.sample_period, 0.5 * self.exposure
-    nxt = (math.floor((t - h) / T + 1e-9) + 1) * T + h
+    T = self.sample_period
+    nxt = (math.floor(t / T + 1e-9) + 1) * T
     if self.queue and self.queue[0][0] > t:
         nxt = min(nxt, self.queue[0][0])
     return nxt
 
 
-if "camera_midpoint" in a.iso:
+if "camera_start" in a.iso:
     cam_mod.Camera._do_step, cam_mod.Camera.next_event_time = camera_do_step, camera_next_event
 args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=0.3, capture_budget=3.0,
                           hold=a.hold, camera="render", junction_distance="1.5 mm")
