@@ -12,6 +12,9 @@
   loop when the latch delays are 0, and with them moves the committed rows' 1.3 edge (the
   latch is a real delay of the loop); the design searched for several delays at once
   (``design(latencies=...)``) is robust at each of them where its start, s12-d's row, is not;
+* the committed 60 fps rows hold 0.7 and 1.3 on that periodic loop (the loop the device runs once
+  the camera images the exposure midpoint, s13-a) at every row from 40 1/s to the robust limit and
+  every midpoint, where the rows designed for the frame's age alone lose 1.3 at 49 1/s;
 * in closed loop with the TrackerController on the linear delayed saddle, the robust law
   holds the gain factors 0.7 and 1.3 at e T = 0.7 (42 1/s at 60 fps), where the shipped
   LQG schedule loses one of them;
@@ -84,8 +87,33 @@ def test_the_latched_loop_is_the_lti_loop_without_the_latch_and_delays_it():
     rows = _rows()
     for e, k in ((30.0, 1.0), (45.0, 1.3), (50.0, 0.7)):
         assert abs(periodic_radius(rows, T, e, k, LAGS, D, [0.0] * 3) - _radius(rows, e, k)) < 1e-9
-    # the latch is a delay: at 50 1/s the 1.3 case, stable without it, is not with it (s12-e)
-    assert _radius(rows, 50.0, 1.3) < 1.0 < periodic_radius(rows, T, 50.0, 1.3, LAGS, D, taus)
+    # the latch is a delay: at 50 1/s the 1.3 case of s12-d's rows (designed for the frame's age
+    # alone), stable without it, is not with it (s12-e)
+    old = yaml.safe_load(S12D_ROWS.read_text())["controller"]["robust_schedules"]["60"]
+    assert _radius(old, 50.0, 1.3) < 1.0 < periodic_radius(old, T, 50.0, 1.3, LAGS, D, taus)
+
+
+def _periodic_holds(rows, e, ks=(0.7, 1.3)):
+    taus = latch_delays(T, DAC_RATE)
+    return all(periodic_radius(rows, T, e, k, LAGS, D, taus) < 1.0 for k in ks)
+
+
+def test_the_60fps_rows_hold_the_gain_range_on_the_loop_with_the_dac_latch():
+    """The loop the device runs (s13-a): the delayed saddle at the frame's age with each command
+    acting at the drive's next 1 kHz DAC update (the exact periodic loop), true/model gain 0.7 and
+    1.3, at every row from 40 1/s up to the schedule's robust limit and every log-midpoint (the
+    interpolated design the controller runs).  The rows designed for the frame's age alone
+    (s12-d's [0.7, 1.4] design) fail it near the top: the latch's 1/3 ms mean delay takes their
+    1.3 edge below 1.3 at 49 1/s."""
+    top = float(yaml.safe_load(TUNED.read_text())["limits"]["robust_max_strain_rate"]["60"])
+    rows = _rows()
+    es = [r["strain_rate"] for r in rows if 40.0 <= r["strain_rate"] <= top]
+    assert es and top - max(es) < 0.01 and top >= 49.0
+    es += [math.sqrt(a * b) for a, b in zip(es[:-1], es[1:])]
+    for e in es:
+        assert _periodic_holds(rows, e), e
+    old = yaml.safe_load(S12D_ROWS.read_text())["controller"]["robust_schedules"]["60"]
+    assert _radius(old, 49.0, 1.3) < 1.0 and not _periodic_holds(old, 49.0)
 
 
 @pytest.mark.slow
