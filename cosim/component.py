@@ -337,6 +337,13 @@ class ContinuousComponent(Component):
         """The state after the state events ``which`` (booleans over z) at ``t``."""
         return x
 
+    def compiled_time_event(self):
+        """``next_event_time`` and ``time_event`` as data the compiled step loop applies without
+        Python (a kind of cosim.masters.compiled_events: ``LevelCounter``, ``OnInputChange``), or
+        None (the default: the hybrid master returns to Python at this component's events).  The
+        data must give the same event times and states as the methods, to the bit."""
+        return None
+
 
 _NO_INDICATORS = np.zeros(0)
 

@@ -56,6 +56,7 @@ class MasterSpec(_Strict):
     compiled: bool | None = None
     jit: bool | None = None
     compiled_step: bool | None = None
+    block_events: bool | None = None      # hybrid: the block's own events in the compiled loop (compiled_events)
     co_simulate: list[str] | None = None
     event_grid: int | None = Field(None, ge=1, le=1000)
 
@@ -66,7 +67,8 @@ class MasterSpec(_Strict):
 
     def master_options(self) -> dict:
         return {k: getattr(self, k) for k in ("tolerance", "atol", "min_step", "max_step", "base", "control",
-                                              "rates", "method", "rtol", "compiled", "jit", "compiled_step", "co_simulate", "event_grid") if getattr(self, k) is not None}
+                                              "rates", "method", "rtol", "compiled", "jit", "compiled_step", "block_events", "co_simulate",
+                                              "event_grid") if getattr(self, k) is not None}
 
 
 class ComponentSpec(_Strict):

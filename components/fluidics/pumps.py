@@ -323,6 +323,17 @@ class SyringePump(ContinuousComponent):
         self._last = (t + dt, v1, q_mean)
         return Status.OK
 
+    def compiled_time_event(self):
+        """Follow mode, pulse fidelity: the micro-steps as a level counter (cosim.masters.compiled_events)
+        of V* (state 0, rate gain q_command) counting the levels k dV in [0, fill_volume] into n
+        (state 1), the operations of ``next_event_time`` and ``time_event``; None otherwise (a
+        profile's breakpoints and ramps stay in Python)."""
+        if not self.pulse or self.profile is not None:
+            return None
+        from cosim.masters.compiled_events import LevelCounter
+        return LevelCounter(value_state=0, count_state=1, rate_input=0, gain=self.gain, level=self.step_volume,
+                            upper=self.fill, tol=self._TOL)
+
     def casadi_form(self):
         """The same continuous form as CasADi expressions (components.fluidics.pump_equations)."""
         from components.fluidics.pump_equations import pump_function

@@ -583,6 +583,11 @@ class CellTransport(ContinuousComponent):
             self.phase = GONE
         return x
 
+    def compiled_time_event(self):
+        """The release acts only where the ``release`` input (from outside the block) changes."""
+        from cosim.masters.compiled_events import OnInputChange
+        return OnInputChange(inputs=(_IN.index("release"),))
+
     def time_event(self, t, x, u):
         """The release: a rising edge of the ``release`` input puts a new cell at the junction."""
         rel = u[4]

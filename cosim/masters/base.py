@@ -155,15 +155,22 @@ class Master(ABC):
         eps = 1e-12 * max(1.0, abs(t_end))
         try:
             while t < t_end - eps:
-                t += self.advance(t, self.propose(t, t_end))
-                if on_step:
-                    on_step(t)
+                t = self._run_step(t, t_end, on_step)
         except SimulationTerminated as exc:
             self.stats.terminated = str(exc)
         finally:
             self.stats.wall_time_s += time.perf_counter() - start
             self.stats.cpu_time_s += time.process_time() - cpu
         return self.stats
+
+    def _run_step(self, t: float, t_end: float, on_step) -> float:
+        """One communication point of ``run``: the step ``propose`` gives, ``on_step`` after it;
+        returns the time reached.  A master that takes several points in one call (the hybrid
+        master's block events in C) calls ``on_step`` at each of them."""
+        t += self.advance(t, self.propose(t, t_end))
+        if on_step:
+            on_step(t)
+        return t
 
     # ---- shared pieces ----------------------------------------------------------------
     def step_component(self, name: str, t: float, h: float) -> None:

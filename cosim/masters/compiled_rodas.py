@@ -51,6 +51,7 @@ import numpy as np
 import platformdirs
 
 from . import rodas
+from .compiled_events import EV_NFEV, EV_NJEV, EVENTS_C
 from .rodas import HermiteDense, Rodas
 
 log = logging.getLogger(__name__)
@@ -226,7 +227,7 @@ CASADI_SYMBOL_EXPORT int rodas_run(const double *p, double *y, double *f, const 
   io[12] = steps; io[13] = nfev; io[14] = njev;
   return code;
 }
-"""
+%(events)s"""
 
 
 def _numbers(values) -> str:
@@ -245,8 +246,9 @@ def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | Non
         cg.add(f)
     nz = 0 if Z is None else Z.sparsity_out(0).numel()
     kernel = _KERNEL % {
-        "outputs": "" if G is None else _OUTPUTS % {"g": G.name(), "f": F.name(), "nz": nz,
-                                                    "z": "" if Z is None else Z.name()},
+        "outputs": "" if G is None else _OUTPUTS % {
+            "g": G.name(), "f": F.name(), "nz": nz, "z": "" if Z is None else Z.name(),
+            "events": EVENTS_C % {"rhs": F.name(), "z": "" if Z is None else Z.name()}},
         "n": n, "alpha": _numbers(rodas.ALPHA), "gamma_i": _numbers(rodas.GAMMA_I), "a": _numbers(rodas.A),
         "c": _numbers(rodas.C), "m": _numbers(rodas.M), "gamma": rodas.GAMMA, "safety": rodas.SAFETY,
         "min_factor": rodas.MIN_FACTOR, "max_factor": rodas.MAX_FACTOR, "exponent": -1.0 / rodas.ORDER_ESTIMATE,
@@ -293,12 +295,13 @@ class Kernel:
         self.fn.argtypes = [ctypes.c_void_p] * 7
         self.fn.restype = ctypes.c_int
         # block_outputs(t, X, P, Y, U), block_rhs(t, X, P, F) and rodas_run when built with G
-        self.outputs = self.rhs = self.run = self.indicators = None
+        self.outputs = self.rhs = self.run = self.events = self.indicators = None
         if outputs:
             self.outputs, self.rhs, self.run = self.lib.block_outputs, self.lib.block_rhs, self.lib.rodas_run
+            self.events = self.lib.rodas_events      # the master's block events (cosim.masters.compiled_events)
             self.outputs.argtypes, self.rhs.argtypes = [ctypes.c_void_p] * 5, [ctypes.c_void_p] * 4
-            self.run.argtypes = [ctypes.c_void_p] * 10
-            self.outputs.restype = self.rhs.restype = self.run.restype = ctypes.c_int
+            self.run.argtypes, self.events.argtypes = [ctypes.c_void_p] * 10, [ctypes.c_void_p] * 12
+            self.outputs.restype = self.rhs.restype = self.run.restype = self.events.restype = ctypes.c_int
             if hasattr(self.lib, "block_indicators"):     # built with the compiled Z
                 self.indicators = self.lib.block_indicators
                 self.indicators.argtypes, self.indicators.restype = [ctypes.c_void_p] * 4, ctypes.c_int
@@ -338,7 +341,7 @@ class CompiledRodas(Rodas):
         self._p = p
         self._args = [a.ctypes.data for a in (p, self._y, self._f0, self._atol, self._y_new, self._f_new, self._io)]
         self._fn, self._counter = kernel.fn, counter
-        self._run = kernel.run
+        self._run, self._events = kernel.run, kernel.events
         if self._run is not None:
             self._ry, self._rf, self._ry_old, self._rf_old = (np.zeros(n) for _ in range(4))
             self.z, self.z_old = np.zeros(nz), np.zeros(nz)
@@ -391,6 +394,32 @@ class CompiledRodas(Rodas):
             raise RuntimeError("step size does not advance time" if code == 1 else
                                "the compiled block failed to evaluate")
         return steps, code == 3
+
+    def run_events(self, ev: np.ndarray, scale: np.ndarray, rows: np.ndarray, z: np.ndarray,
+                   X: np.ndarray | None = None) -> int:
+        """The master's steps with block events only, in one C call (``rodas_events``, module
+        docstring of cosim.masters.compiled_events): from the solver's last step end, or restarted
+        from ``X`` at the master time ``ev[0]`` when given; ``z`` the indicators there.  Leaves the
+        solver at the last step's end (its interpolant made when asked), the tolerances it
+        restarted with in ``atol``, ``scale`` updated; returns the C code."""
+        io = self._io
+        if X is None:
+            self._ry[:] = self.y
+            self._rf[:] = self.f
+            io[0], io[1], io[2], io[3] = self.t, self.t_bound, self.h_abs, self._rejected
+        else:
+            self._ry[:] = X
+        self.z[:] = z
+        code = self._events(*self._run_args[:-1], ev.ctypes.data, scale.ctypes.data, rows.ctypes.data)
+        if self._counter is not None:
+            self._counter.nfev += int(ev[EV_NFEV])
+            self._counter.njev += int(ev[EV_NJEV])
+        self.t_old, self.t, self.t_bound, self.h_abs, self._rejected = io[11], io[0], io[1], io[2], bool(io[3])
+        self.y, self.f = self._ry.copy(), self._rf.copy()
+        self.atol = self._atol.copy()
+        self._sol = None
+        self.status = "running" if self.t < self.t_bound else "finished"
+        return code
 
     def _dense_output_impl(self):
         """The last step's Hermite interpolant; after ``run``, from its buffers (which only the

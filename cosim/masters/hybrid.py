@@ -102,6 +102,7 @@ from scipy.optimize import brentq
 from ..component import Component, ComponentError, ContinuousComponent, DiscreteComponent, Status
 from .base import Master
 from .block import ContinuousBlock
+from . import compiled_events as ce
 from .compiled_rodas import CompiledRodas, kernel_for
 from .rodas import Rodas
 
@@ -195,7 +196,8 @@ class HybridMaster(Master):
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
-                 jit=False, co_simulate=(), event_grid=4, compiled_step=True, compiled_loop=True):
+                 jit=False, co_simulate=(), event_grid=4, compiled_step=True, compiled_loop=True,
+                 block_events=True):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
         cont, disc, cosim = classify(system, tuple(co_simulate or ()))
@@ -240,6 +242,9 @@ class HybridMaster(Master):
         self._scheduled = [c for c in self.block.comps
                            if type(c).next_event_time is not Component.next_event_time or c.sample_period]
         self._asked = [n for n in disc + cosim if comps[n]._feedthrough]
+        self._rtol = self.safety * self.tolerance * (RODAS_SAFETY if self.solver_class is Rodas else 1.0)
+        # the block's events in C between the events of the components outside it (compiled_events)
+        self._plan = ce.plan(self) if block_events else None
 
     # ---- set-up ------------------------------------------------------------------------------
     def initialize(self, t0=0.0):
@@ -276,7 +281,7 @@ class HybridMaster(Master):
 
     def _start(self, t, X, t_bound, keep_step=True):
         self._scale = np.maximum(self._scale, np.abs(X))
-        rtol = self.safety * self.tolerance * (RODAS_SAFETY if self.solver_class is Rodas else 1.0)
+        rtol = self._rtol
         atol = rtol * self._scale if self.atol is None else self.atol
         self._block_event = self._bound(t)
         keep = self._last_h is not None and keep_step
@@ -511,6 +516,78 @@ class HybridMaster(Master):
         return None
 
     # ---- the step ------------------------------------------------------------------------------
+    def _run_step(self, t, t_end, on_step):
+        """The master's steps that end at block events only (DAC latches, pump micro-steps, steps
+        at ``step``) in one C call when the block's events are data (``_block_events``), then the
+        step that ends at an event outside the block as before."""
+        if self._plan is not None and self._rodas is not None and self._pending is None:
+            t, python_step = self._block_events(t, t_end, on_step)
+            if not python_step:
+                return t
+        return super()._run_step(t, t_end, on_step)
+
+    def _table(self, t) -> list[float]:
+        """The next events of the components outside the block, from the table (asked again once
+        passed, as ``propose`` does)."""
+        comps, table, times = self.system.components, self._next, []
+        for name in self._tabled:
+            te = table.get(name, t)
+            if te is not None and te <= t:
+                comp = comps[name]
+                te = table[name] = comp.next_event_time(max(comp.t, t))
+            if te is not None:
+                times.append(te)
+        return times
+
+    def _block_events(self, t, t_end, on_step):
+        """``rodas_events`` from the master time t (cosim.masters.compiled_events): the steps it
+        took are loaded, checked and recorded in order as ``advance`` and ``run`` do; returns (the
+        master time, whether the next step is Python's: one that ends at an outside event, a state
+        event inside it, or one the C loop did not take)."""
+        plan, s, block = self._plan, self._rodas, self.block
+        ev = plan.ev(self._table(t))
+        restart = self._solver is None
+        ev[ce.EV_TM], ev[ce.EV_TEND], ev[ce.EV_H] = t, t_end, min(self.h, self._h_comm)
+        ev[ce.EV_EPS] = 1e-12 * max(1.0, abs(t_end))
+        ev[ce.EV_RESTART], ev[ce.EV_LAST_H], ev[ce.EV_RTOL] = restart, self._last_h, self._rtol
+        ev[ce.EV_ATOL] = np.nan if self.atol is None else self.atol
+        ev[ce.EV_MAX_STEPS], ev[ce.EV_SOLVER_STEPS], ev[ce.EV_RESTARTS] = self.max_steps, self.solver_steps, 0
+        code = s.run_events(ev, self._scale, plan.rows, self._z, self._X if restart else None)
+        self.solver_steps = int(ev[ce.EV_SOLVER_STEPS])
+        self.restarts += int(ev[ce.EV_RESTARTS])
+        self._last_h = float(ev[ce.EV_LAST_H])
+        self._solver = None if ev[ce.EV_RESTART] else s
+        rows, n = plan.rows, int(ev[ce.EV_ROWS])
+        if n:
+            p, cut = block.compiled._p, 2 + block.n
+            for row in rows[:n]:           # each step as ``advance`` and ``run`` leave it
+                p[:] = row[cut:]
+                X = row[2:cut].copy()
+                block.load(row[1], X, outside=False)
+                self.stats.steps += 1
+                self._checks(row[0], self.system.output_vector())
+                if on_step:
+                    on_step(row[0])
+            self._X = X
+            for key, m, *_rest in plan.holds:
+                block.latched[key] = p[m]
+            self._outside = block.outside_inputs()
+        if code in (1, 2):
+            raise ComponentError(block.names[0], f"hybrid solver failed after t = {s.t:.6g} s: "
+                                 + ("step size does not advance time" if code == 1 else
+                                    "the compiled block failed to evaluate"))
+        if code == 4:
+            raise ComponentError(block.names[0], f"hybrid master exceeded max_steps = {self.max_steps} at t = {s.t:.6g} s")
+        if code == 3:         # located in Python as after ``_run_solver``
+            self._dense = s.dense_output()
+            self._z = s.z_old.copy()
+            self._pending = self._root(s.t_old, s.t)
+            if self._pending is None:
+                self._z = self._z_next
+        elif block.has_indicators:
+            self._z = s.z.copy()
+        return float(ev[ce.EV_TM]), code != 5 or n == 0
+
     def propose(self, t, t_end):
         """The step to the next event: ``step``, a DAC latch, a block time event (``_bound``),
         the next event of a component outside the block (from the table, asked again once it
