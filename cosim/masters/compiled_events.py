@@ -32,7 +32,7 @@ What the loop does per master step is what ``HybridMaster`` does in Python (the 
 the step h = min(step, t_end - t, next hold - t), cut to the next level-counter event and to the
 table of the outside components' next events; the solver restarted at t if the last step ended
 with a time event or a changed held input (scale max(scale, |X|), atol = rtol scale, F at the start,
-the first step min(last h, bound - t), the indicators); ``rodas_run`` to t + h (returning at an
+the step size kept from before the restart, the indicators); ``rodas_run`` to t + h (returning at an
 indicator's sign change, which Python locates as before); at the step's end the level counters'
 time events if due, the holds' latch, and the counters' events again if a held input changed.  The
 loop stops before the bookkeeping of a step that ends at an outside component's event or at the
@@ -134,9 +134,7 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
       }
       if (rodas_eval(%(rhs)s, tm, y, p, f)) { code = 2; break; }
       nfev += 1.0;
-      double first = ev[5] < t_bound - tm ? ev[5] : t_bound - tm;
-      double span = fabs(t_bound - tm);
-      io[0] = tm; io[2] = span < first ? span : first; io[3] = 0.0;
+      io[0] = tm; io[2] = ev[5]; io[3] = 0.0;    /* the size wanted before the restart (HybridMaster._start) */
 #if NZC > 0
       if (nz && rodas_eval(%(z)s, tm, y, p, z)) { code = 2; break; }
 #endif

@@ -232,6 +232,7 @@ class HybridMaster(Master):
         self.solver_steps = 0
         self.restarts = 0
         self.samples = {n: 0 for n in disc}
+        self.block_event_steps = 0        # master steps taken in C (``_block_events``)
         comps = system.components
         # outside the block, the components whose next event is kept in a table (``_next``) until
         # they are stepped; those with direct feedthrough take inputs at every refresh: asked every time
@@ -559,6 +560,7 @@ class HybridMaster(Master):
         self._solver = None if ev[ce.EV_RESTART] else s
         rows, n = plan.rows, int(ev[ce.EV_ROWS])
         if n:
+            self.block_event_steps += n
             p, cut = block.compiled._p, 2 + block.n
             for row in rows[:n]:           # each step as ``advance`` and ``run`` leave it
                 p[:] = row[cut:]
@@ -657,5 +659,5 @@ class HybridMaster(Master):
                 "step_compile_s": self._kernel.compile_s if self._kernel is not None else None,
                 "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
                 "cvodes_intervals": self.cvodes_intervals, "redone_intervals": self.redone_intervals,
-                "njev": self.block.njev,
+                "njev": self.block.njev, "block_event_steps": self.block_event_steps,
                 "samples": dict(self.samples)}
