@@ -198,6 +198,18 @@ class CompiledBlock:
         self._x[:] = X
         return self._Ft()[0].ravel().copy()
 
+    def load_states(self, t: float, X: np.ndarray) -> None:
+        """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they
+        are bound unless a rollback's ``set_state`` replaced them): the rows of the compiled event
+        loop, a run without rollback (``HybridMaster._block_events`` loads the last one in full)."""
+        self._t[0] = t
+        self._x[:] = X
+        if self._kernel.outputs(*self._load_args):
+            raise FloatingPointError("the compiled block failed to evaluate")
+        Xc = X.copy()
+        for comp, sl, _y, _u in self._views:
+            comp.x, comp.t = Xc[sl], t
+
     def load(self, t: float, X: np.ndarray) -> None:
         """Set every block component's state, outputs and inputs at (t, X)."""
         self._t[0] = t

@@ -50,8 +50,8 @@ import numpy as np
 
 # ev[] header (doubles): the master time, the run's end and the step cap in, the counters out
 (EV_TM, EV_TEND, EV_H, EV_EPS, EV_RESTART, EV_LAST_H, EV_RTOL, EV_ATOL, EV_NTAB, EV_NHOLD, EV_NCNT, EV_CAP,
- EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP) = range(19)
-EV_HEADER = 20      # the tables start at ev[20]
+ EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP, EV_STEP, EV_BLOCK_EVENT) = range(21)
+EV_HEADER = 22      # the tables start at ev[22]
 CNT_FIELDS = 7      # value state, count state, P index of the rate input, gain, level, upper, tol
 HOLD_FIELDS = 3     # P index, period, source value
 
@@ -98,13 +98,13 @@ static void ev_time_events(const double *cnt, int ncnt, double *x, const double 
 /* Master steps from ev[0] (module docstring of cosim.masters.compiled_events); y, f, z and io as
    rodas_run's (the solver at its last step end), scale the states' scales.  Rows of
    (t, t_load, X, P) into rows.  Returns 0 (a step integrated to an outside event or the run's end:
-   Python finishes it), 5 (at a step boundary: rows full or a step that does not advance),
+   Python finishes it; its h in ev[19], the counters' next event in ev[20]), 5 (at a step boundary: rows full or a step that does not advance),
    3 (a sign change inside a step), 4 (max_steps), 1 / 2 (rodas_run's failures). */
 CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *atol, double *y_old, double *f_old,
                                       double *z, double *z_old, double *io, double *ev, double *scale, double *rows) {
   const int ntab = (int)ev[8], nhold = (int)ev[9], ncnt = (int)ev[10], cap = (int)ev[11], np_ = (int)ev[18];
-  const double *tab = ev + 20, *cnt = ev + 20 + ntab + 3 * nhold;
-  double *hold = ev + 20 + ntab;
+  const double *tab = ev + %(header)d, *cnt = ev + %(header)d + ntab + 3 * nhold;
+  double *hold = ev + %(header)d + ntab;
   const double t_end = ev[1], H = ev[2], eps = ev[3], rtol = ev[6], atol_fixed = ev[7];
   const int nz = (int)io[15];
   double tm = ev[0];
@@ -158,7 +158,9 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
     int outside = !(tm_next < t_end - eps);
     double due = reached + 1e-12 * (1.0 > fabs(reached) ? 1.0 : fabs(reached));
     for (int j = 0; j < ntab; j++) if (tab[j] <= due) outside = 1;
-    if (outside) { code = 0; break; }       /* Python finishes this step (events, latch, settle) */
+    if (outside) {       /* Python finishes this step (events, latch, settle): its h and block event */
+      ev[19] = h; ev[20] = block_event; code = 0; break;
+    }
     if (reached >= block_event) { ev_time_events(cnt, ncnt, y, p); ev[4] = 1.0; }
     int changed = 0;
     for (int j = 0; j < nhold; j++) {
@@ -278,3 +280,7 @@ def plan(master) -> EventPlan | None:
     if not all(math.isfinite(T) and T > 0 for _k, _m, T, *_r in holds):
         return None
     return EventPlan(block, holds, counters)
+
+
+# what ``HybridMaster._block_events`` reports after a call of the loop
+TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"

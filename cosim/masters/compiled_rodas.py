@@ -51,7 +51,7 @@ import numpy as np
 import platformdirs
 
 from . import rodas
-from .compiled_events import EV_NFEV, EV_NJEV, EVENTS_C
+from .compiled_events import EV_HEADER, EV_NFEV, EV_NJEV, EVENTS_C
 from .rodas import HermiteDense, Rodas
 
 log = logging.getLogger(__name__)
@@ -248,7 +248,7 @@ def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | Non
     kernel = _KERNEL % {
         "outputs": "" if G is None else _OUTPUTS % {
             "g": G.name(), "f": F.name(), "nz": nz, "z": "" if Z is None else Z.name(),
-            "events": EVENTS_C % {"rhs": F.name(), "z": "" if Z is None else Z.name()}},
+            "events": EVENTS_C % {"rhs": F.name(), "z": "" if Z is None else Z.name(), "header": EV_HEADER}},
         "n": n, "alpha": _numbers(rodas.ALPHA), "gamma_i": _numbers(rodas.GAMMA_I), "a": _numbers(rodas.A),
         "c": _numbers(rodas.C), "m": _numbers(rodas.M), "gamma": rodas.GAMMA, "safety": rodas.SAFETY,
         "min_factor": rodas.MIN_FACTOR, "max_factor": rodas.MAX_FACTOR, "exponent": -1.0 / rodas.ORDER_ESTIMATE,

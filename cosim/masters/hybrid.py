@@ -521,11 +521,21 @@ class HybridMaster(Master):
         """The master's steps that end at block events only (DAC latches, pump micro-steps, steps
         at ``step``) in one C call when the block's events are data (``_block_events``), then the
         step that ends at an event outside the block as before."""
-        if self._plan is not None and self._rodas is not None and self._pending is None:
-            t, python_step = self._block_events(t, t_end, on_step)
-            if not python_step:
-                return t
-        return super()._run_step(t, t_end, on_step)
+        if self._plan is None or self._rodas is None or self._pending is not None:
+            return super()._run_step(t, t_end, on_step)
+        t, code = self._block_events(t, t_end, on_step)
+        if code == ce.TAKEN:
+            return t
+        if code == ce.INTEGRATED:     # the step C proposed and integrated, its block event known
+            ev = self._plan._ev
+            h = ev[ce.EV_STEP]
+            self._bound_at, self._bound_te = (t, self.block.loads), float(ev[ce.EV_BLOCK_EVENT])
+        else:
+            h = self.propose(t, t_end)
+        t += self.advance(t, h)
+        if on_step:
+            on_step(t)
+        return t
 
     def _table(self, t) -> list[float]:
         """The next events of the components outside the block, from the table (asked again once
@@ -543,8 +553,9 @@ class HybridMaster(Master):
     def _block_events(self, t, t_end, on_step):
         """``rodas_events`` from the master time t (cosim.masters.compiled_events): the steps it
         took are loaded, checked and recorded in order as ``advance`` and ``run`` do; returns (the
-        master time, whether the next step is Python's: one that ends at an outside event, a state
-        event inside it, or one the C loop did not take)."""
+        master time, ``TAKEN``: the C loop stopped at a step boundary, ``INTEGRATED``: it integrated
+        the next step, which ends at an outside event, and Python finishes it, ``PYTHON``: Python
+        takes the next step, with a state event inside it or one the C loop did not take)."""
         plan, s, block = self._plan, self._rodas, self.block
         ev = plan.ev(self._table(t))
         restart = self._solver is None
@@ -561,16 +572,23 @@ class HybridMaster(Master):
         rows, n = plan.rows, int(ev[ce.EV_ROWS])
         if n:
             self.block_event_steps += n
-            p, cut = block.compiled._p, 2 + block.n
-            for row in rows[:n]:           # each step as ``advance`` and ``run`` leave it
-                p[:] = row[cut:]
-                X = row[2:cut].copy()
-                block.load(row[1], X, outside=False)
+            compiled, cut = block.compiled, 2 + block.n
+            p = compiled._p
+            for row in rows[:n - 1]:        # each step's outputs as ``advance`` leaves them, then the checks
+                p[:] = row[cut:]           # and the record as in ``advance`` and ``run``
+                compiled.load_states(row[1], row[2:cut])
                 self.stats.steps += 1
                 self._checks(row[0], self.system.output_vector())
                 if on_step:
                     on_step(row[0])
-            self._X = X
+            row = rows[n - 1]               # the last one in full (the block's load count, y and u bound)
+            p[:] = row[cut:]
+            self._X = row[2:cut].copy()
+            block.load(row[1], self._X, outside=False)
+            self.stats.steps += 1
+            self._checks(row[0], self.system.output_vector())
+            if on_step:
+                on_step(row[0])
             for key, m, *_rest in plan.holds:
                 block.latched[key] = p[m]
             self._outside = block.outside_inputs()
@@ -588,7 +606,9 @@ class HybridMaster(Master):
                 self._z = self._z_next
         elif block.has_indicators:
             self._z = s.z.copy()
-        return float(ev[ce.EV_TM]), code != 5 or n == 0
+        if code == 0:
+            return float(ev[ce.EV_TM]), ce.INTEGRATED
+        return float(ev[ce.EV_TM]), ce.TAKEN if code == 5 and n else ce.PYTHON
 
     def propose(self, t, t_end):
         """The step to the next event: ``step``, a DAC latch, a block time event (``_bound``),

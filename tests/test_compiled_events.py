@@ -1,0 +1,175 @@
+"""The block's discrete updates as data in the compiled loop (cosim.masters.compiled_events): a run
+with them in C equals the Python loop to the bit (event times, states, outputs, the recorded
+series), on random command schedules; components that do not opt in keep the Python loop."""
+import casadi as ca
+import numpy as np
+import pytest
+
+from cosim.component import ContinuousComponent, DiscreteComponent, Status
+from cosim.masters import MASTERS
+from cosim.masters.compiled_events import LevelCounter, plan
+from cosim.system import Connection, System
+from cosim.variables import input, output
+from components.fluidics.pumps import SyringePump
+
+UL_MIN = 1e-9 / 60
+
+
+class Schedule(DiscreteComponent):
+    """Outputs ``values[k]`` from ``times[k]`` on (a controller's held set points at its own,
+    irregular instants); set ``times`` and ``values`` after construction."""
+
+    variables = (output("a", "m^3/s", 0.0, "flow set point"), output("b", "1", 0.0, "drive set point"))
+    times, values = np.zeros(1), np.zeros((1, 2))
+
+    def _do_step(self, t, dt):          # at its own instants, not on a sample grid
+        return self.sample(t + dt, self.u)
+
+    def sample(self, t_k, u):
+        k = np.searchsorted(self.times, t_k, side="right") - 1
+        self.y[:] = self.values[k] if k >= 0 else 0.0
+        return Status.OK
+
+    def next_event_time(self, t):
+        later = self.times[self.times > t + 1e-12]
+        return float(later[0]) if len(later) else None
+
+
+class HeldLag(ContinuousComponent):
+    """x' = (u - x) / tau with u held every ``period`` (a DAC's zero-order hold); y = x."""
+
+    states = ("x",)
+    variables = (input("u", "1", 0.0, "held drive"), output("y", "1", 0.0, "lagged drive"))
+    period, tau = 1e-3, 2e-3
+
+    def initial_state(self):
+        return np.zeros(1)
+
+    def derivatives(self, t, x, u):
+        return np.array([(u[0] - x[0]) / self.tau])
+
+    def outputs(self, t, x, u):
+        return np.array([x[0]])
+
+    def state_nominal(self):
+        return np.ones(1)
+
+    def held_inputs(self):
+        return {"u": self.period}
+
+    def casadi_form(self):
+        t, x, u = ca.SX.sym("t"), ca.SX.sym("x", 1), ca.SX.sym("u", 1)
+        return ca.Function("held_lag", [t, x, u], [(u - x) / self.tau, x])
+
+
+def _system(seed, fill=0.0):
+    """A follow-mode pulse pump (its micro-steps a level counter) and a held lag driven by a random
+    schedule: flows forward, backward and zero, commands changed at random instants (some at a
+    hold instant exactly), the syringe emptied and refilled when ``fill`` is small."""
+    rng = np.random.default_rng(seed)
+    times = np.sort(np.concatenate([[0.0], rng.uniform(0, 0.3, 12), np.round(rng.uniform(0, 0.3, 3), 3)]))
+    flows = rng.choice([-3.0, 0.0, 1.0, 4.0, 20.0], len(times)) * UL_MIN
+    src = Schedule("src")
+    src.times, src.values = times, np.c_[flows, rng.normal(0, 1, len(times))]
+    pump = SyringePump("pump", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse",
+                       seed=seed, fill_volume=fill)
+    comps = {"src": src, "pump": pump, "lag": HeldLag("lag")}
+    links = [Connection("src.a", "pump.q_command"), Connection("src.b", "lag.u")]
+    return System(comps, links), pump
+
+
+def _run(seed, block_events, fill=0.0, duration=0.35):
+    system, pump = _system(seed, fill)
+    m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
+    rows = []
+    m.run(duration, on_step=lambda t: rows.append(np.r_[t, system.output_vector(), pump.x, system.components["lag"].x]))
+    return m, np.array(rows)
+
+
+@pytest.mark.parametrize("seed, fill", [(1, 0.0), (2, 0.0), (3, 4e-12), (4, 2.6e-12)])
+def test_the_compiled_block_events_equal_the_python_loop(seed, fill):
+    """Event times (every recorded instant), states and outputs bit-equal with and without the C
+    loop, which took most of the steps: the micro-steps (forward and backward), the latches and the
+    steps at ``step``."""
+    fast, rows_c = _run(seed, True, fill)
+    slow, rows_py = _run(seed, False, fill)
+    assert fast._plan is not None and slow._plan is None
+    assert fast.block_event_steps > 0.5 * fast.stats.steps
+    micro_steps = np.abs(np.diff(rows_c[:, -4])).sum()       # the pump's count state (x[1]; the lag's x last)
+    assert micro_steps >= (20 if fill == 0 else 3)
+    if fill:          # the syringe's end reached: the counter's upper limit acted
+        assert rows_c[:, -5].max() >= fill
+    assert rows_c.shape == rows_py.shape
+    np.testing.assert_array_equal(rows_c, rows_py)
+    assert fast.solver_steps == slow.solver_steps and fast.restarts == slow.restarts
+    assert fast.block.nfev == slow.block.nfev and fast.stats.steps == slow.stats.steps
+
+
+def test_the_pump_level_counter_is_its_next_event_time_and_time_event():
+    """The data the pump opts in with describe its own methods: the next micro-step from the
+    closed form and the count after it, at random states and commands (Python on the data)."""
+    pump = SyringePump("p", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse", fill_volume=3e-12)
+    kind = pump.compiled_time_event()
+    assert isinstance(kind, LevelCounter)
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        x = np.array([rng.uniform(-0.2, 1.2) * pump.fill, rng.integers(-1, 6), 0.0, 0.0])
+        u = np.array([rng.choice([-2.0, 0.0, 3.0]) * UL_MIN])
+        t = rng.uniform(0, 5)
+        pump.x, pump.u = x.copy(), u.copy()
+        q = kind.gain * u[kind.rate_input]
+        v = x[kind.value_state]
+        if (v >= kind.upper and q > 0) or (v <= 0 and q < 0):
+            q = 0.0
+        n = x[kind.count_state]
+        target = (n + 1) * kind.level if q > 0 else n * kind.level
+        expected = None
+        if q != 0 and 0 <= target <= kind.upper:
+            s = (target - v) / kind.gain / q * kind.gain
+            expected = t + s if s > 0 else None
+        assert pump.next_event_time(t) == expected
+        after = pump.time_event(t, x.copy(), u)
+        if q != 0:
+            c = min(max(v, 0.0), kind.upper) / kind.level
+            n = np.ceil(c - kind.tol) - 1 if q < 0 else np.floor(c + kind.tol)
+        assert after[kind.count_state] == n
+
+
+def test_a_component_that_does_not_opt_in_keeps_the_python_loop():
+    """A pump on a profile (breakpoints and ramps not given as data) and a run without a compiled
+    loop have no event plan; the run is the same."""
+    system, pump = _system(5)
+    system.components["pump"] = pump = SyringePump("pump", syringe_volume=250e-9, stroke=60e-3, mode="profile",
+                                                   profile="3 uL/min")
+    system = System({"pump": pump, "lag": HeldLag("lag"), "src": system.components["src"]},
+                    [Connection("src.b", "lag.u")])
+    assert pump.compiled_time_event() is None
+    m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas")
+    assert plan(m) is None and m._plan is None
+    m.run(0.1)
+    assert pump.x[1] >= 3
+    system2, _ = _system(5)
+    assert MASTERS["hybrid"](system2, 0.02, tolerance=1e-4, method="Rodas", compiled_loop=False)._plan is None
+
+
+@pytest.mark.slow
+def test_the_main_job_records_the_same_arrays_with_the_block_events_in_c():
+    """hold_and_ramp over the capture (frames, latches, micro-steps, the transport's hand-over):
+    every recorded array and the summary equal with and without ``block_events``."""
+    from cosim.run import run_scenario
+    from cosim.scenario import read_scenario
+    from components.studies.benchmarks import SCEN
+
+    outs = []
+    for flag in ("true", "false"):
+        spec, raw = read_scenario(SCEN / "hold_and_ramp.yaml", ["duration=5 s", "components.camera.parameters.fidelity=ideal",
+                                                                f"master.block_events={flag}"])
+        outs.append(run_scenario(spec, raw, progress=False, plots=False))
+    fast, slow = outs
+    assert fast.stats["block_event_steps"] > 200 and slow.stats["block_event_steps"] == 0
+    assert fast.summary["capture_time_s"] == slow.summary["capture_time_s"] is not None
+    assert sorted(fast.arrays) == sorted(slow.arrays)
+    for key in fast.arrays:
+        np.testing.assert_array_equal(fast.arrays[key], slow.arrays[key], err_msg=key)
+    assert {k: v for k, v in fast.summary.items() if k != "wall_time_s"} == \
+        {k: v for k, v in slow.summary.items() if k != "wall_time_s"}
