@@ -52,6 +52,8 @@ import numpy as np
 (EV_TM, EV_TEND, EV_H, EV_EPS, EV_RESTART, EV_LAST_H, EV_RTOL, EV_ATOL, EV_NTAB, EV_NHOLD, EV_NCNT, EV_CAP,
  EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP, EV_STEP, EV_BLOCK_EVENT) = range(21)
 EV_HEADER = 22      # the tables start at ev[22]
+# what ``HybridMaster._block_events`` reports after a call of the loop
+TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"
 CNT_FIELDS = 7      # value state, count state, P index of the rate input, gain, level, upper, tol
 HOLD_FIELDS = 3     # P index, period, source value
 
@@ -221,6 +223,11 @@ class EventPlan:
         self.rows = np.zeros((self.capacity, 2 + self.n + self.n_p))
         self._ev = None
 
+    def nan_source(self, ev: np.ndarray) -> bool:
+        """Whether some held input's source (in ``ev``) is NaN."""
+        at = EV_HEADER + int(ev[EV_NTAB]) + 2
+        return any(ev[at + HOLD_FIELDS * j] != ev[at + HOLD_FIELDS * j] for j in range(len(self.holds)))
+
     def ev(self, tabled: list[float]) -> np.ndarray:
         """The ev[] array with the outside components' next events ``tabled`` and the holds'
         current source values (constant until the next of those events)."""
@@ -231,10 +238,13 @@ class EventPlan:
             ev[EV_NTAB], ev[EV_NHOLD], ev[EV_NCNT] = nt, nh, len(self.counters)
             ev[EV_CAP], ev[EV_NP] = self.capacity, self.n_p
             ev[EV_HEADER + nt + HOLD_FIELDS * nh:] = self.counters.ravel()
+            for j, (_key, m, T, *_src) in enumerate(self.holds):
+                ev[EV_HEADER + nt + 3 * j:EV_HEADER + nt + 3 * j + 2] = (m, T)
         ev[EV_HEADER:EV_HEADER + nt] = tabled
-        base = EV_HEADER + nt
-        for j, (_key, m, T, src, o, f) in enumerate(self.holds):
-            ev[base + 3 * j:base + 3 * j + 3] = (m, T, src.y[o] * f)
+        at = EV_HEADER + nt + 2
+        for _key, _m, _T, src, o, f in self.holds:
+            ev[at] = src.y[o] * f
+            at += HOLD_FIELDS
         return ev
 
 
@@ -280,7 +290,3 @@ def plan(master) -> EventPlan | None:
     if not all(math.isfinite(T) and T > 0 for _k, _m, T, *_r in holds):
         return None
     return EventPlan(block, holds, counters)
-
-
-# what ``HybridMaster._block_events`` reports after a call of the loop
-TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"

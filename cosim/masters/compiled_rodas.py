@@ -51,7 +51,7 @@ import numpy as np
 import platformdirs
 
 from . import rodas
-from .compiled_events import EV_HEADER, EV_NFEV, EV_NJEV, EVENTS_C
+from .compiled_events import EV_HEADER, EV_NFEV, EV_NJEV, EV_RESTARTS, EVENTS_C
 from .rodas import HermiteDense, Rodas
 
 log = logging.getLogger(__name__)
@@ -416,7 +416,8 @@ class CompiledRodas(Rodas):
             self._counter.njev += int(ev[EV_NJEV])
         self.t_old, self.t, self.t_bound, self.h_abs, self._rejected = io[11], io[0], io[1], io[2], bool(io[3])
         self.y, self.f = self._ry.copy(), self._rf.copy()
-        self.atol = self._atol.copy()
+        if ev[EV_RESTARTS]:
+            self.atol = self._atol.copy()
         self._sol = None
         self.status = "running" if self.t < self.t_bound else "finished"
         return code

@@ -558,6 +558,8 @@ class HybridMaster(Master):
         takes the next step, with a state event inside it or one the C loop did not take)."""
         plan, s, block = self._plan, self._rodas, self.block
         ev = plan.ev(self._table(t))
+        if any(v != v for v in self._outside) or plan.nan_source(ev):   # NaN: Python's settle restarts at every step
+            return t, ce.PYTHON
         restart = self._solver is None
         ev[ce.EV_TM], ev[ce.EV_TEND], ev[ce.EV_H] = t, t_end, min(self.h, self._h_comm)
         ev[ce.EV_EPS] = 1e-12 * max(1.0, abs(t_end))
@@ -589,9 +591,13 @@ class HybridMaster(Master):
             self._checks(row[0], self.system.output_vector())
             if on_step:
                 on_step(row[0])
+            latched = block.latched
+            changed = False
             for key, m, *_rest in plan.holds:
-                block.latched[key] = p[m]
-            self._outside = block.outside_inputs()
+                if latched[key] != p[m]:
+                    latched[key], changed = p[m], True
+            if changed:
+                self._outside = block.outside_inputs()
         if code in (1, 2):
             raise ComponentError(block.names[0], f"hybrid solver failed after t = {s.t:.6g} s: "
                                  + ("step size does not advance time" if code == 1 else
