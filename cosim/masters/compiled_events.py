@@ -50,8 +50,9 @@ import numpy as np
 
 # ev[] header (doubles): the master time, the run's end and the step cap in, the counters out
 (EV_TM, EV_TEND, EV_H, EV_EPS, EV_RESTART, EV_LAST_H, EV_RTOL, EV_ATOL, EV_NTAB, EV_NHOLD, EV_NCNT, EV_CAP,
- EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP, EV_STEP, EV_BLOCK_EVENT) = range(21)
-EV_HEADER = 22      # the tables start at ev[22]
+ EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP, EV_STEP, EV_BLOCK_EVENT,
+ EV_SETTLE) = range(22)
+EV_HEADER = 24      # the tables start at ev[24]
 # what ``HybridMaster._block_events`` reports after a call of the loop
 TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"
 CNT_FIELDS = 7      # value state, count state, P index of the rate input, gain, level, upper, tol
@@ -112,6 +113,14 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
   double tm = ev[0];
   int rows_n = 0, code = 5;
   double nfev = 0.0, njev = 0.0;
+  if (ev[21] == ev[21]) {    /* the settle Python left (outside inputs changed at t_load = ev[21]): a row */
+    ev_time_events(cnt, ncnt, y, p);
+    double *row = rows;
+    row[0] = tm; row[1] = ev[21];
+    for (int i = 0; i < N; i++) row[2 + i] = y[i];
+    for (int i = 0; i < np_; i++) row[2 + N + i] = p[i];
+    rows_n = 1;
+  }
   for (;;) {
     if (rows_n >= cap) { code = 5; break; }
     /* propose (HybridMaster.propose): the step cap, the run's end, the next hold change */
@@ -214,14 +223,21 @@ class EventPlan:
 
     capacity = 64
 
-    def __init__(self, block, holds, counters):
+    def __init__(self, block, holds, counters, edge_inputs):
         compiled = block.compiled
         self.block, self.n, self.n_p = block, block.n, len(compiled._p)
         self.holds = holds           # (block hold key, P index, period, source component, output, factor)
+        self.edge_inputs = edge_inputs   # positions in ``outside_inputs`` of the OnInputChange components' inputs
         self.outside_p = [m for m, (k, i, *_rest) in enumerate(compiled.outside)]
         self.counters = np.array(counters, float).reshape(-1, CNT_FIELDS)
         self.rows = np.zeros((self.capacity, 2 + self.n + self.n_p))
         self._ev = None
+
+    def defers(self, before: list, after: list) -> bool:
+        """Whether the block's reaction to its outside inputs changing from ``before`` to ``after``
+        (lists of ``ContinuousBlock.outside_inputs``) is data to the C loop: no input of an
+        ``OnInputChange`` component changed (its time event is Python's)."""
+        return all(before[j] == after[j] for j in self.edge_inputs)
 
     def nan_source(self, ev: np.ndarray) -> bool:
         """Whether some held input's source (in ``ev``) is NaN."""
@@ -289,4 +305,7 @@ def plan(master) -> EventPlan | None:
         holds.append((key, p_index[key], T, src, o, f))
     if not all(math.isfinite(T) and T > 0 for _k, _m, T, *_r in holds):
         return None
-    return EventPlan(block, holds, counters)
+    position = {(k, i): j for j, (k, i, *_rest) in enumerate(block._outside_links)}
+    edge_inputs = [position[(k, i)] for k, kind in kinds.items() if isinstance(kind, OnInputChange)
+                   for i in kind.inputs if (k, i) in position]
+    return EventPlan(block, holds, counters, edge_inputs)

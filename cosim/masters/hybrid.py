@@ -233,6 +233,9 @@ class HybridMaster(Master):
         self.restarts = 0
         self.samples = {n: 0 for n in disc}
         self.block_event_steps = 0        # master steps taken in C (``_block_events``)
+        # a step's load and time events after a change of the block's outside inputs left by ``_settle``
+        # to the next call of the C loop (its first row), when the changed inputs are data to it
+        self._may_defer, self._deferred = False, None
         comps = system.components
         # outside the block, the components whose next event is kept in a table (``_next``) until
         # they are stepped; those with direct feedthrough take inputs at every refresh: asked every time
@@ -491,11 +494,15 @@ class HybridMaster(Master):
         """After events: the block restarts if its outside inputs changed (a discontinuity),
         and its components take the new inputs in event mode (``time_event``: the release)."""
         u = self.block.outside_inputs()
-        changed = self._outside is None or u != self._outside
+        before = self._outside
+        changed = before is None or u != before
         if changed and self._solver is not None:
             self._solver, self._pending = None, None
         self._outside = u
-        if changed:        # else the block is as _integrate (or a rollback) loaded it at t
+        if changed and self._may_defer and self._plan.defers(before, u):
+            self.block.compiled.set_outside()      # the load and the time events: the C loop's first row
+            self._deferred = t
+        elif changed:      # else the block is as _integrate (or a rollback) loaded it at t
             self.block.load(t, self._X)
             self._X = self.block.apply_time_events(t, self._X, loaded=True)
         if self._refreshed_outside:
@@ -526,16 +533,34 @@ class HybridMaster(Master):
         t, code = self._block_events(t, t_end, on_step)
         if code == ce.TAKEN:
             return t
-        if code == ce.INTEGRATED:     # the step C proposed and integrated, its block event known
-            ev = self._plan._ev
-            h = ev[ce.EV_STEP]
-            self._bound_at, self._bound_te = (t, self.block.loads), float(ev[ce.EV_BLOCK_EVENT])
-        else:
-            h = self.propose(t, t_end)
-        t += self.advance(t, h)
+        if code != ce.INTEGRATED:
+            return super()._run_step(t, t_end, on_step)
+        ev = self._plan._ev     # the step C proposed and integrated, its block event known
+        self._bound_at, self._bound_te = (t, self.block.loads), float(ev[ce.EV_BLOCK_EVENT])
+        self._may_defer = True
+        try:
+            t += self._advance(t, ev[ce.EV_STEP])
+        finally:
+            self._may_defer = False
+        if self._deferred is not None and not t < t_end - 1e-12 * max(1.0, abs(t_end)):
+            self._settle_in_python(t, on_step)       # the run's last step: no C call after it
+        elif self._deferred is None:                 # as ``advance`` and ``run``
+            self.stats.steps += 1
+            self._checks(t, self.system.output_vector())
+            if on_step:
+                on_step(t)
+        return t
+
+    def _settle_in_python(self, t, on_step):
+        """The load and time events ``_settle`` left to the C loop (``_deferred``), done in Python,
+        and the checks and record of that step (the C loop is not called next)."""
+        reached, self._deferred = self._deferred, None
+        self.block.load(reached, self._X, outside=False)      # P as ``_settle`` set it
+        self._X = self.block.apply_time_events(reached, self._X, loaded=True)
+        self.stats.steps += 1
+        self._checks(t, self.system.output_vector())
         if on_step:
             on_step(t)
-        return t
 
     def _table(self, t) -> list[float]:
         """The next events of the components outside the block, from the table (asked again once
@@ -559,7 +584,11 @@ class HybridMaster(Master):
         plan, s, block = self._plan, self._rodas, self.block
         ev = plan.ev(self._table(t))
         if any(v != v for v in self._outside) or plan.nan_source(ev):   # NaN: Python's settle restarts at every step
+            if self._deferred is not None:
+                self._settle_in_python(t, on_step)
             return t, ce.PYTHON
+        ev[ce.EV_SETTLE] = np.nan if self._deferred is None else self._deferred
+        self._deferred = None
         restart = self._solver is None
         ev[ce.EV_TM], ev[ce.EV_TEND], ev[ce.EV_H] = t, t_end, min(self.h, self._h_comm)
         ev[ce.EV_EPS] = 1e-12 * max(1.0, abs(t_end))
