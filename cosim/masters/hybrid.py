@@ -70,6 +70,17 @@ the master option ``compiled_loop=False`` keeps one call per step).  Interleaved
 (13 s, ideal camera, issue 14 ninth session): simulation CPU 0.56x the Python step's at the
 same cell-trajectory error; a cache miss costs ~10 s of gcc CPU at set-up.
 
+Block events without Python (``block_events``, default on; cosim.masters.compiled_events): when every
+block component with a schedule or a time event gives it as data (``compiled_time_event``: the
+pulse pumps' micro-steps as level counters, the transport's release as an input edge) and the DAC
+holds are the block's ``held_inputs``, the master steps that end at a latch, a micro-step or
+``step`` run in the compiled library (``rodas_events``: the same proposal, restart, latch and time
+events as here, in the same floating-point operations), and Python only loads, checks and records
+their rows; Python takes the steps that end at an event of a component outside the block (a frame),
+and a frame's settle (load and time events after the commands changed) becomes the next C call's
+first row.  Measured on the main job (16 s, ideal camera, scenarios/results/bench/i14_s13c): every
+recorded array sha256-identical to the Python loop.
+
 The main job (hold_and_ramp) has every physical part in the block: pumps, chip, valves, the
 cell transport and the reduced cell (their continuous forms, issue 14 seventh session), so its
 master steps only at events (frames, controller samples, DAC latches, pump micro-steps) and at
