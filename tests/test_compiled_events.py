@@ -62,7 +62,14 @@ class HeldLag(ContinuousComponent):
         return ca.Function("held_lag", [t, x, u], [(u - x) / self.tau, x])
 
 
-def _system(seed, fill=0.0):
+class HeldPump(SyringePump):
+    """The pump with its flow command held every 1 ms (its rate then changes at latches)."""
+
+    def held_inputs(self):
+        return {"q_command": 1e-3}
+
+
+def _system(seed, fill=0.0, pump_class=SyringePump):
     """A follow-mode pulse pump (its micro-steps a level counter) and a held lag driven by a random
     schedule: flows forward, backward and zero, commands changed at random instants (some at a
     hold instant exactly), the syringe emptied and refilled when ``fill`` is small."""
@@ -71,34 +78,40 @@ def _system(seed, fill=0.0):
     flows = rng.choice([-3.0, 0.0, 1.0, 4.0, 20.0], len(times)) * UL_MIN
     src = Schedule("src")
     src.times, src.values = times, np.c_[flows, rng.normal(0, 1, len(times))]
-    pump = SyringePump("pump", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse",
+    pump = pump_class("pump", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse",
                        seed=seed, fill_volume=fill)
     comps = {"src": src, "pump": pump, "lag": HeldLag("lag")}
     links = [Connection("src.a", "pump.q_command"), Connection("src.b", "lag.u")]
     return System(comps, links), pump
 
 
-def _run(seed, block_events, fill=0.0, duration=0.35):
-    system, pump = _system(seed, fill)
+def _run(seed, block_events, fill=0.0, duration=0.35, pump_class=SyringePump):
+    system, pump = _system(seed, fill, pump_class)
     m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
     rows = []
     m.run(duration, on_step=lambda t: rows.append(np.r_[t, system.output_vector(), pump.x, system.components["lag"].x]))
     return m, np.array(rows)
 
 
-@pytest.mark.parametrize("seed, fill", [(1, 0.0), (2, 0.0), (3, 4e-12), (4, 2.6e-12)])
-def test_the_compiled_block_events_equal_the_python_loop(seed, fill):
+LEVEL = (250e-9 / 60e-3) * (3.175e-6 / 16)    # the pump's micro-step volume, as SyringePump.setup computes it
+
+
+@pytest.mark.parametrize("seed, fill, pump_class", [(1, 0.0, SyringePump), (2, 0.0, SyringePump), (3, 4e-12, SyringePump),
+                                                     (4, 2.6e-12, SyringePump), (5, 3 * LEVEL, SyringePump),
+                                                     (6, 2 * LEVEL, SyringePump), (5, 3 * LEVEL, HeldPump),
+                                                     (7, 2 * LEVEL, HeldPump)])
+def test_the_compiled_block_events_equal_the_python_loop(seed, fill, pump_class):
     """Event times (every recorded instant), states and outputs bit-equal with and without the C
-    loop, which took most of the steps: the micro-steps (forward and backward), the latches and the
-    steps at ``step``."""
-    fast, rows_c = _run(seed, True, fill)
-    slow, rows_py = _run(seed, False, fill)
+    loop, which took most of the steps: the micro-steps (forward and backward), the latches (of the
+    lag's drive, and of the pump's own command for ``HeldPump``) and the steps at ``step``."""
+    fast, rows_c = _run(seed, True, fill, pump_class=pump_class)
+    slow, rows_py = _run(seed, False, fill, pump_class=pump_class)
     assert fast._plan is not None and slow._plan is None
     assert fast.block_event_steps > 0.5 * fast.stats.steps
     micro_steps = np.abs(np.diff(rows_c[:, -4])).sum()       # the pump's count state (x[1]; the lag's x last)
     assert micro_steps >= (20 if fill == 0 else 3)
-    if fill:          # the syringe's end reached: the counter's upper limit acted
-        assert rows_c[:, -5].max() >= fill
+    if fill:          # the syringe's end reached: the counter's upper limit acted (at a level exactly for
+        assert rows_c[:, -5].max() >= fill      # 3 and 2 LEVEL: a reversal there counts the level as passed)
     assert rows_c.shape == rows_py.shape
     np.testing.assert_array_equal(rows_c, rows_py)
     assert fast.solver_steps == slow.solver_steps and fast.restarts == slow.restarts
