@@ -186,3 +186,22 @@ def test_the_main_job_records_the_same_arrays_with_the_block_events_in_c():
         np.testing.assert_array_equal(fast.arrays[key], slow.arrays[key], err_msg=key)
     assert {k: v for k, v in fast.summary.items() if k != "wall_time_s"} == \
         {k: v for k, v in slow.summary.items() if k != "wall_time_s"}
+
+
+def test_a_nan_drive_stops_both_loops_at_the_same_instant_with_the_same_message():
+    """A NaN set point (the held lag's drive): the rows before it equal, the finite check stops both
+    runs at the event that produced it, naming its source (the C loop is never handed a NaN input)."""
+    from cosim.component import ComponentError
+    results = []
+    for block_events in (True, False):
+        system, _pump = _system(1)
+        src = system.components["src"]
+        src.values = src.values.copy()
+        src.values[len(src.times) // 2, 1] = np.nan
+        m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
+        rows = []
+        with pytest.raises(ComponentError) as err:
+            m.run(0.35, on_step=lambda t: rows.append(np.r_[t, system.output_vector()]))
+        results.append((str(err.value), np.array(rows)))
+    assert results[0][0] == results[1][0] and results[0][0].startswith("src.b: output is not finite")
+    np.testing.assert_array_equal(results[0][1], results[1][1])

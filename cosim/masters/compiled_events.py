@@ -239,14 +239,10 @@ class EventPlan:
         ``OnInputChange`` component changed (its time event is Python's)."""
         return all(before[j] == after[j] for j in self.edge_inputs)
 
-    def nan_source(self, ev: np.ndarray) -> bool:
-        """Whether some held input's source (in ``ev``) is NaN."""
-        at = EV_HEADER + int(ev[EV_NTAB]) + 2
-        return any(ev[at + HOLD_FIELDS * j] != ev[at + HOLD_FIELDS * j] for j in range(len(self.holds)))
-
-    def ev(self, tabled: list[float]) -> np.ndarray:
+    def ev(self, tabled: list[float]) -> np.ndarray | None:
         """The ev[] array with the outside components' next events ``tabled`` and the holds'
-        current source values (constant until the next of those events)."""
+        current source values (constant until the next of those events); None when one of those
+        is NaN (the Python loop's settle restarts at every step then)."""
         nt, nh = len(tabled), len(self.holds)
         ev = self._ev
         if ev is None or ev[EV_NTAB] != nt:
@@ -259,7 +255,10 @@ class EventPlan:
         ev[EV_HEADER:EV_HEADER + nt] = tabled
         at = EV_HEADER + nt + 2
         for _key, _m, _T, src, o, f in self.holds:
-            ev[at] = src.y[o] * f
+            v = src.y[o] * f
+            if v != v:
+                return None
+            ev[at] = v
             at += HOLD_FIELDS
         return ev
 

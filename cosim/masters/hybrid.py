@@ -105,6 +105,8 @@ Jacobian when Newton does not converge and controls the step as usual).  Guards:
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.integrate import BDF, Radau
 from scipy.linalg.lapack import dgetrf, dgetrs, zgetrf, zgetrs
@@ -594,7 +596,7 @@ class HybridMaster(Master):
         takes the next step, with a state event inside it or one the C loop did not take)."""
         plan, s, block = self._plan, self._rodas, self.block
         ev = plan.ev(self._table(t))
-        if any(v != v for v in self._outside) or plan.nan_source(ev):   # NaN: Python's settle restarts at every step
+        if ev is None or math.isnan(sum(self._outside)):   # NaN (or inf - inf): Python's settle restarts at every step
             if self._deferred is not None:
                 self._settle_in_python(t, on_step)
             return t, ce.PYTHON
