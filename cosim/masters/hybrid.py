@@ -472,9 +472,13 @@ class HybridMaster(Master):
 
     # ---- discrete and co-simulation components -------------------------------------------------
     def _due(self, name, t):
-        """Whether ``name`` has an event at t (its next event from the table when propose put it there)."""
-        te = self._next.get(name, t)
-        if te is not None and te <= t:      # not in the table, or passed: ask
+        """Whether ``name`` has an event at t: its next event from the table (``propose`` or ``_table``
+        put it there; a schedule gives the same answer until the component is stepped, the contract of
+        ``Component.next_event_time``), else asked."""
+        table = self._next
+        if name in table:
+            te = table[name]
+        else:
             comp = self.system.components[name]
             te = comp.next_event_time(comp.t)
         return te is not None and te <= t + 1e-12 * max(1.0, abs(t))
