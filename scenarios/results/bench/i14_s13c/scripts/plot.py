@@ -15,7 +15,7 @@ def rows(name):
     return [json.loads(line) for line in (data / name).read_text().splitlines() if line.strip()]
 
 
-parts = [r for r in rows("parts_c4.jsonl") if "per_frame_ms" in r]
+parts = [r for r in rows("parts_final.jsonl") if "per_frame_ms" in r]
 keys = ["framework", "solver", "controller", "camera", "indicators"]
 fig, ax = plt.subplots(figsize=(7, 4))
 for j, code in enumerate((base, final)):
@@ -26,16 +26,16 @@ for j, code in enumerate((base, final)):
         ax.bar(j, v, bottom=bottom, color=f"C{k}", label=key if j == 0 else None)
         ax.text(j, bottom + v / 2, f"{v:.0f}", ha="center", va="center", fontsize=8)
         bottom += v
-ax.set_xticks([0, 1], ["base (06dba48)", "final (block events in C)"])
+ax.set_xticks([0, 1], ["base (06dba48)", "final (54f26dd)"])
 ax.set_ylabel("CPU per master event [us]")
 ax.set_title(f"hold_and_ramp 16 s, ideal camera: 1699 events, mean of {len(parts) // 2} runs each")
-ax.legend(fontsize=8)
+ax.legend(fontsize=8, loc="upper right")
 fig.tight_layout()
 fig.savefig(out / "parts_per_event.png", dpi=120)
 
 fig, axs = plt.subplots(1, 2, figsize=(9, 3.5))
 for ax, camera in zip(axs, ("ideal", "render")):
-    ab = rows(f"ab_{camera}_c4.jsonl")
+    ab = rows(f"ab_{camera}_final.jsonl")
     for j, code in enumerate((base, final)):
         cpu = [r["cpu_s"] for r in ab if r["code"] == code]
         ax.plot(np.full(len(cpu), j) + np.linspace(-0.1, 0.1, len(cpu)), cpu, "o", color=f"C{j}")
