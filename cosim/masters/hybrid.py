@@ -246,6 +246,7 @@ class HybridMaster(Master):
         self.restarts = 0
         self.samples = {n: 0 for n in disc}
         self.block_event_steps = 0        # master steps taken in C (``_block_events``)
+        self.settles_in_c = 0             # frames whose settle the C loop finished (``_deferred``)
         # a step's load and time events after a change of the block's outside inputs left by ``_settle``
         # to the next call of the C loop (its first row), when the changed inputs are data to it
         self._may_defer, self._deferred = False, None
@@ -604,7 +605,8 @@ class HybridMaster(Master):
             if self._deferred is not None:
                 self._settle_in_python(t, on_step)
             return t, ce.PYTHON
-        ev[ce.EV_SETTLE] = np.nan if self._deferred is None else self._deferred
+        settle = self._deferred is not None
+        ev[ce.EV_SETTLE] = self._deferred if settle else np.nan
         self._deferred = None
         restart = self._solver is None
         ev[ce.EV_TM], ev[ce.EV_TEND], ev[ce.EV_H] = t, t_end, min(self.h, self._h_comm)
@@ -619,7 +621,8 @@ class HybridMaster(Master):
         self._solver = None if ev[ce.EV_RESTART] else s
         rows, n = plan.rows, int(ev[ce.EV_ROWS])
         if n:
-            self.block_event_steps += n
+            self.block_event_steps += n - settle
+            self.settles_in_c += settle
             compiled, cut = block.compiled, 2 + block.n
             p = compiled._p
             for row in rows[:n - 1]:        # each step's outputs as ``advance`` leaves them, then the checks
@@ -732,4 +735,5 @@ class HybridMaster(Master):
                 "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
                 "cvodes_intervals": self.cvodes_intervals, "redone_intervals": self.redone_intervals,
                 "njev": self.block.njev, "block_event_steps": self.block_event_steps,
+                "settles_in_c": self.settles_in_c,
                 "samples": dict(self.samples)}
