@@ -205,3 +205,20 @@ def test_a_nan_drive_stops_both_loops_at_the_same_instant_with_the_same_message(
         results.append((str(err.value), np.array(rows)))
     assert results[0][0] == results[1][0] and results[0][0].startswith("src.b: output is not finite")
     np.testing.assert_array_equal(results[0][1], results[1][1])
+
+
+def test_more_block_events_than_one_call_holds_continue_in_the_next_call():
+    """One set point for the whole run: the micro-steps (~400 per s) fill the C loop's 64 rows; the
+    next call continues, and the run equals the Python loop."""
+    runs = []
+    for block_events in (True, False):
+        system, pump = _system(1)
+        src = system.components["src"]
+        src.times, src.values = np.array([0.0]), np.array([[20.0 * UL_MIN, 1.0]])
+        m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
+        rows = []
+        m.run(0.3, on_step=lambda t: rows.append(np.r_[t, system.output_vector(), pump.x]))
+        runs.append((m, np.array(rows)))
+    (fast, rows_c), (_slow, rows_py) = runs
+    assert fast.block_event_steps > fast._plan.capacity + 20
+    np.testing.assert_array_equal(rows_c, rows_py)
