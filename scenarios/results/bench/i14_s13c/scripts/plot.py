@@ -15,7 +15,7 @@ def rows(name):
     return [json.loads(line) for line in (data / name).read_text().splitlines() if line.strip()]
 
 
-parts = [r for r in rows("parts_final.jsonl") if "per_frame_ms" in r]
+parts = [r for r in rows("parts_final_quiet.jsonl") if "per_frame_ms" in r]
 keys = ["framework", "solver", "controller", "camera", "indicators"]
 fig, ax = plt.subplots(figsize=(7, 4))
 for j, code in enumerate((base, final)):
@@ -35,7 +35,7 @@ fig.savefig(out / "parts_per_event.png", dpi=120)
 
 fig, axs = plt.subplots(1, 2, figsize=(9, 3.5))
 for ax, camera in zip(axs, ("ideal", "render")):
-    ab = rows(f"ab_{camera}_final.jsonl")
+    ab = rows(f"ab_{camera}_final_quiet.jsonl")
     for j, code in enumerate((base, final)):
         cpu = [r["cpu_s"] for r in ab if r["code"] == code]
         ax.plot(np.full(len(cpu), j) + np.linspace(-0.1, 0.1, len(cpu)), cpu, "o", color=f"C{j}")
