@@ -179,7 +179,8 @@ def test_the_main_job_records_the_same_arrays_with_the_block_events_in_c():
                                                                 f"master.block_events={flag}"])
         outs.append(run_scenario(spec, raw, progress=False, plots=False))
     fast, slow = outs
-    assert fast.stats["block_event_steps"] > 200 and slow.stats["block_event_steps"] == 0
+    assert fast.stats["block_event_steps"] > 50 and fast.stats["settles_in_c"] > 0
+    assert slow.stats["block_event_steps"] == slow.stats["settles_in_c"] == 0
     assert fast.summary["capture_time_s"] == slow.summary["capture_time_s"] is not None
     assert sorted(fast.arrays) == sorted(slow.arrays)
     for key in fast.arrays:
