@@ -52,7 +52,7 @@ import numpy as np
 (EV_TM, EV_TEND, EV_H, EV_EPS, EV_RESTART, EV_LAST_H, EV_RTOL, EV_ATOL, EV_NTAB, EV_NHOLD, EV_NCNT, EV_CAP,
  EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP, EV_STEP, EV_BLOCK_EVENT,
  EV_SETTLE) = range(22)
-EV_HEADER = 24      # the tables start at ev[24]
+EV_HEADER = 22      # the tables start at ev[22]
 # what ``HybridMaster._block_events`` reports after a call of the loop
 TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"
 CNT_FIELDS = 7      # value state, count state, P index of the rate input, gain, level, upper, tol
@@ -224,11 +224,9 @@ class EventPlan:
     capacity = 64
 
     def __init__(self, block, holds, counters, edge_inputs):
-        compiled = block.compiled
-        self.block, self.n, self.n_p = block, block.n, len(compiled._p)
+        self.block, self.n, self.n_p = block, block.n, len(block.compiled._p)
         self.holds = holds           # (block hold key, P index, period, source component, output, factor)
         self.edge_inputs = edge_inputs   # positions in ``outside_inputs`` of the OnInputChange components' inputs
-        self.outside_p = [m for m, (k, i, *_rest) in enumerate(compiled.outside)]
         self.counters = np.array(counters, float).reshape(-1, CNT_FIELDS)
         self.rows = np.zeros((self.capacity, 2 + self.n + self.n_p))
         self._ev = None
