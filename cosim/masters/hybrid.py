@@ -70,6 +70,17 @@ the master option ``compiled_loop=False`` keeps one call per step).  Interleaved
 (13 s, ideal camera, issue 14 ninth session): simulation CPU 0.56x the Python step's at the
 same cell-trajectory error; a cache miss costs ~10 s of gcc CPU at set-up.
 
+Block events without Python (``block_events``, default on; cosim.masters.compiled_events): when every
+block component with a schedule or a time event gives it as data (``compiled_time_event``: the
+pulse pumps' micro-steps as level counters, the transport's release as an input edge) and the DAC
+holds are the block's ``held_inputs``, the master steps that end at a latch, a micro-step or
+``step`` run in the compiled library (``rodas_events``: the same proposal, restart, latch and time
+events as here, in the same floating-point operations), and Python only loads, checks and records
+their rows; Python takes the steps that end at an event of a component outside the block (a frame),
+and a frame's settle (load and time events after the commands changed) becomes the next C call's
+first row.  Measured on the main job (16 s, ideal camera, scenarios/results/bench/i14_s13c): every
+recorded array sha256-identical to the Python loop.
+
 The main job (hold_and_ramp) has every physical part in the block: pumps, chip, valves, the
 cell transport and the reduced cell (their continuous forms, issue 14 seventh session), so its
 master steps only at events (frames, controller samples, DAC latches, pump micro-steps) and at
@@ -94,6 +105,8 @@ Jacobian when Newton does not converge and controls the step as usual).  Guards:
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.integrate import BDF, Radau
 from scipy.linalg.lapack import dgetrf, dgetrs, zgetrf, zgetrs
@@ -102,6 +115,7 @@ from scipy.optimize import brentq
 from ..component import Component, ComponentError, ContinuousComponent, DiscreteComponent, Status
 from .base import Master
 from .block import ContinuousBlock
+from . import compiled_events as ce
 from .compiled_rodas import CompiledRodas, kernel_for
 from .rodas import Rodas
 
@@ -195,7 +209,8 @@ class HybridMaster(Master):
 
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
-                 jit=False, co_simulate=(), event_grid=4, compiled_step=True, compiled_loop=True):
+                 jit=False, co_simulate=(), event_grid=4, compiled_step=True, compiled_loop=True,
+                 block_events=True):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
         cont, disc, cosim = classify(system, tuple(co_simulate or ()))
@@ -230,6 +245,11 @@ class HybridMaster(Master):
         self.solver_steps = 0
         self.restarts = 0
         self.samples = {n: 0 for n in disc}
+        self.block_event_steps = 0        # master steps taken in C (``_block_events``)
+        self.settles_in_c = 0             # frames whose settle the C loop finished (``_deferred``)
+        # a step's load and time events after a change of the block's outside inputs left by ``_settle``
+        # to the next call of the C loop (its first row), when the changed inputs are data to it
+        self._may_defer, self._deferred = False, None
         comps = system.components
         # outside the block, the components whose next event is kept in a table (``_next``) until
         # they are stepped; those with direct feedthrough take inputs at every refresh: asked every time
@@ -240,6 +260,9 @@ class HybridMaster(Master):
         self._scheduled = [c for c in self.block.comps
                            if type(c).next_event_time is not Component.next_event_time or c.sample_period]
         self._asked = [n for n in disc + cosim if comps[n]._feedthrough]
+        self._rtol = self.safety * self.tolerance * (RODAS_SAFETY if self.solver_class is Rodas else 1.0)
+        # the block's events in C between the events of the components outside it (compiled_events)
+        self._plan = ce.plan(self) if block_events else None
 
     # ---- set-up ------------------------------------------------------------------------------
     def initialize(self, t0=0.0):
@@ -276,7 +299,7 @@ class HybridMaster(Master):
 
     def _start(self, t, X, t_bound, keep_step=True):
         self._scale = np.maximum(self._scale, np.abs(X))
-        rtol = self.safety * self.tolerance * (RODAS_SAFETY if self.solver_class is Rodas else 1.0)
+        rtol = self._rtol
         atol = rtol * self._scale if self.atol is None else self.atol
         self._block_event = self._bound(t)
         keep = self._last_h is not None and keep_step
@@ -450,9 +473,13 @@ class HybridMaster(Master):
 
     # ---- discrete and co-simulation components -------------------------------------------------
     def _due(self, name, t):
-        """Whether ``name`` has an event at t (its next event from the table when propose put it there)."""
-        te = self._next.get(name, t)
-        if te is not None and te <= t:      # not in the table, or passed: ask
+        """Whether ``name`` has an event at t: its next event from the table (``propose`` or ``_table``
+        put it there; a schedule gives the same answer until the component is stepped, the contract of
+        ``Component.next_event_time``), else asked."""
+        table = self._next
+        if name in table:
+            te = table[name]
+        else:
             comp = self.system.components[name]
             te = comp.next_event_time(comp.t)
         return te is not None and te <= t + 1e-12 * max(1.0, abs(t))
@@ -485,11 +512,15 @@ class HybridMaster(Master):
         """After events: the block restarts if its outside inputs changed (a discontinuity),
         and its components take the new inputs in event mode (``time_event``: the release)."""
         u = self.block.outside_inputs()
-        changed = self._outside is None or u != self._outside
+        before = self._outside
+        changed = before is None or u != before
         if changed and self._solver is not None:
             self._solver, self._pending = None, None
         self._outside = u
-        if changed:        # else the block is as _integrate (or a rollback) loaded it at t
+        if changed and self._may_defer and self._plan.defers(before, u):
+            self.block.compiled.set_outside()      # the load and the time events: the C loop's first row
+            self._deferred = t
+        elif changed:      # else the block is as _integrate (or a rollback) loaded it at t
             self.block.load(t, self._X)
             self._X = self.block.apply_time_events(t, self._X, loaded=True)
         if self._refreshed_outside:
@@ -511,6 +542,129 @@ class HybridMaster(Master):
         return None
 
     # ---- the step ------------------------------------------------------------------------------
+    def _run_step(self, t, t_end, on_step):
+        """The master's steps that end at block events only (DAC latches, pump micro-steps, steps
+        at ``step``) in one C call when the block's events are data (``_block_events``), then the
+        step that ends at an event outside the block as before."""
+        if self._plan is None or self._rodas is None or self._pending is not None:
+            return super()._run_step(t, t_end, on_step)
+        t, code = self._block_events(t, t_end, on_step)
+        if code == ce.TAKEN:
+            return t
+        if code != ce.INTEGRATED:
+            return super()._run_step(t, t_end, on_step)
+        ev = self._plan._ev     # the step C proposed and integrated, its block event known
+        self._bound_at, self._bound_te = (t, self.block.loads), float(ev[ce.EV_BLOCK_EVENT])
+        self._may_defer = True
+        try:
+            t += self._advance(t, ev[ce.EV_STEP])
+        finally:
+            self._may_defer = False
+        if self._deferred is not None and not t < t_end - 1e-12 * max(1.0, abs(t_end)):
+            self._settle_in_python(t, on_step)       # the run's last step: no C call after it
+        elif self._deferred is None:                 # as ``advance`` and ``run``
+            self.stats.steps += 1
+            self._checks(t, self.system.output_vector())
+            if on_step:
+                on_step(t)
+        return t
+
+    def _settle_in_python(self, t, on_step):
+        """The load and time events ``_settle`` left to the C loop (``_deferred``), done in Python,
+        and the checks and record of that step (the C loop is not called next)."""
+        reached, self._deferred = self._deferred, None
+        self.block.load(reached, self._X, outside=False)      # P as ``_settle`` set it
+        self._X = self.block.apply_time_events(reached, self._X, loaded=True)
+        self.stats.steps += 1
+        self._checks(t, self.system.output_vector())
+        if on_step:
+            on_step(t)
+
+    def _table(self, t) -> list[float]:
+        """The next events of the components outside the block, from the table (asked again once
+        passed, as ``propose`` does)."""
+        comps, table, times = self.system.components, self._next, []
+        for name in self._tabled:
+            te = table.get(name, t)
+            if te is not None and te <= t:
+                comp = comps[name]
+                te = table[name] = comp.next_event_time(max(comp.t, t))
+            if te is not None:
+                times.append(te)
+        return times
+
+    def _block_events(self, t, t_end, on_step):
+        """``rodas_events`` from the master time t (cosim.masters.compiled_events): the steps it
+        took are loaded, checked and recorded in order as ``advance`` and ``run`` do; returns (the
+        master time, ``TAKEN``: the C loop stopped at a step boundary, ``INTEGRATED``: it integrated
+        the next step, which ends at an outside event, and Python finishes it, ``PYTHON``: Python
+        takes the next step, with a state event inside it or one the C loop did not take)."""
+        plan, s, block = self._plan, self._rodas, self.block
+        ev = plan.ev(self._table(t))
+        if ev is None or math.isnan(sum(self._outside)):   # NaN (or inf - inf): Python's settle restarts at every step
+            if self._deferred is not None:
+                self._settle_in_python(t, on_step)
+            return t, ce.PYTHON
+        settle = self._deferred is not None
+        ev[ce.EV_SETTLE] = self._deferred if settle else np.nan
+        self._deferred = None
+        restart = self._solver is None
+        ev[ce.EV_TM], ev[ce.EV_TEND], ev[ce.EV_H] = t, t_end, min(self.h, self._h_comm)
+        ev[ce.EV_EPS] = 1e-12 * max(1.0, abs(t_end))
+        ev[ce.EV_RESTART], ev[ce.EV_LAST_H], ev[ce.EV_RTOL] = restart, self._last_h, self._rtol
+        ev[ce.EV_ATOL] = np.nan if self.atol is None else self.atol
+        ev[ce.EV_MAX_STEPS], ev[ce.EV_SOLVER_STEPS], ev[ce.EV_RESTARTS] = self.max_steps, self.solver_steps, 0
+        code = s.run_events(ev, self._scale, plan.rows, self._z, self._X if restart else None)
+        self.solver_steps = int(ev[ce.EV_SOLVER_STEPS])
+        self.restarts += int(ev[ce.EV_RESTARTS])
+        self._last_h = float(ev[ce.EV_LAST_H])
+        self._solver = None if ev[ce.EV_RESTART] else s
+        rows, n = plan.rows, int(ev[ce.EV_ROWS])
+        if n:
+            self.block_event_steps += n - settle
+            self.settles_in_c += settle
+            compiled, cut = block.compiled, 2 + block.n
+            p = compiled._p
+            for row in rows[:n - 1]:        # each step's outputs as ``advance`` leaves them, then the checks
+                p[:] = row[cut:]           # and the record as in ``advance`` and ``run``
+                compiled.load_states(row[1], row[2:cut])
+                self.stats.steps += 1
+                self._checks(row[0], self.system.output_vector())
+                if on_step:
+                    on_step(row[0])
+            row = rows[n - 1]               # the last one in full (the block's load count, y and u bound)
+            p[:] = row[cut:]
+            self._X = row[2:cut].copy()
+            block.load(row[1], self._X, outside=False)
+            self.stats.steps += 1
+            self._checks(row[0], self.system.output_vector())
+            if on_step:
+                on_step(row[0])
+            latched = block.latched
+            changed = False
+            for key, m, *_rest in plan.holds:
+                if latched[key] != p[m]:
+                    latched[key], changed = p[m], True
+            if changed:
+                self._outside = block.outside_inputs()
+        if code in (1, 2):
+            raise ComponentError(block.names[0], f"hybrid solver failed after t = {s.t:.6g} s: "
+                                 + ("step size does not advance time" if code == 1 else
+                                    "the compiled block failed to evaluate"))
+        if code == 4:
+            raise ComponentError(block.names[0], f"hybrid master exceeded max_steps = {self.max_steps} at t = {s.t:.6g} s")
+        if code == 3:         # located in Python as after ``_run_solver``
+            self._dense = s.dense_output()
+            self._z = s.z_old.copy()
+            self._pending = self._root(s.t_old, s.t)
+            if self._pending is None:
+                self._z = self._z_next
+        elif block.has_indicators:
+            self._z = s.z.copy()
+        if code == 0:
+            return float(ev[ce.EV_TM]), ce.INTEGRATED
+        return float(ev[ce.EV_TM]), ce.TAKEN if code == 5 and n else ce.PYTHON
+
     def propose(self, t, t_end):
         """The step to the next event: ``step``, a DAC latch, a block time event (``_bound``),
         the next event of a component outside the block (from the table, asked again once it
@@ -580,5 +734,6 @@ class HybridMaster(Master):
                 "step_compile_s": self._kernel.compile_s if self._kernel is not None else None,
                 "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
                 "cvodes_intervals": self.cvodes_intervals, "redone_intervals": self.redone_intervals,
-                "njev": self.block.njev,
+                "njev": self.block.njev, "block_event_steps": self.block_event_steps,
+                "settles_in_c": self.settles_in_c,
                 "samples": dict(self.samples)}
