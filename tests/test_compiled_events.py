@@ -69,7 +69,7 @@ class HeldPump(SyringePump):
         return {"q_command": 1e-3}
 
 
-def _system(seed, fill=0.0, pump_class=SyringePump):
+def _system(seed, fill=0.0, pump_class=SyringePump, phase=0.0):
     """A follow-mode pulse pump (its micro-steps a level counter) and a held lag driven by a random
     schedule: flows forward, backward and zero, commands changed at random instants (some at a
     hold instant exactly), the syringe emptied and refilled when ``fill`` is small."""
@@ -79,14 +79,14 @@ def _system(seed, fill=0.0, pump_class=SyringePump):
     src = Schedule("src")
     src.times, src.values = times, np.c_[flows, rng.normal(0, 1, len(times))]
     pump = pump_class("pump", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse",
-                       seed=seed, fill_volume=fill)
+                       seed=seed, fill_volume=fill, step_phase=phase)
     comps = {"src": src, "pump": pump, "lag": HeldLag("lag")}
     links = [Connection("src.a", "pump.q_command"), Connection("src.b", "lag.u")]
     return System(comps, links), pump
 
 
-def _run(seed, block_events, fill=0.0, duration=0.35, pump_class=SyringePump):
-    system, pump = _system(seed, fill, pump_class)
+def _run(seed, block_events, fill=0.0, duration=0.35, pump_class=SyringePump, phase=0.0):
+    system, pump = _system(seed, fill, pump_class, phase)
     m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
     rows = []
     m.run(duration, on_step=lambda t: rows.append(np.r_[t, system.output_vector(), pump.x, system.components["lag"].x]))
@@ -96,16 +96,17 @@ def _run(seed, block_events, fill=0.0, duration=0.35, pump_class=SyringePump):
 LEVEL = (250e-9 / 60e-3) * (3.175e-6 / 16)    # the pump's micro-step volume, as SyringePump.setup computes it
 
 
-@pytest.mark.parametrize("seed, fill, pump_class", [(1, 0.0, SyringePump), (2, 0.0, SyringePump), (3, 4e-12, SyringePump),
-                                                     (4, 2.6e-12, SyringePump), (5, 3 * LEVEL, SyringePump),
-                                                     (6, 2 * LEVEL, SyringePump), (5, 3 * LEVEL, HeldPump),
-                                                     (7, 2 * LEVEL, HeldPump)])
-def test_the_compiled_block_events_equal_the_python_loop(seed, fill, pump_class):
+@pytest.mark.parametrize("seed, fill, pump_class, phase", [
+    (1, 0.0, SyringePump, 0.0), (2, 0.0, SyringePump, 0.0), (3, 4e-12, SyringePump, 0.0),
+    (4, 2.6e-12, SyringePump, 0.0), (5, 3 * LEVEL, SyringePump, 0.0), (6, 2 * LEVEL, SyringePump, 0.0),
+    (5, 3 * LEVEL, HeldPump, 0.0), (7, 2 * LEVEL, HeldPump, 0.0), (1, 0.0, SyringePump, 0.4),
+    (3, 4e-12, SyringePump, 0.7)])
+def test_the_compiled_block_events_equal_the_python_loop(seed, fill, pump_class, phase):
     """Event times (every recorded instant), states and outputs bit-equal with and without the C
     loop, which took most of the steps: the micro-steps (forward and backward), the latches (of the
     lag's drive, and of the pump's own command for ``HeldPump``) and the steps at ``step``."""
-    fast, rows_c = _run(seed, True, fill, pump_class=pump_class)
-    slow, rows_py = _run(seed, False, fill, pump_class=pump_class)
+    fast, rows_c = _run(seed, True, fill, pump_class=pump_class, phase=phase)
+    slow, rows_py = _run(seed, False, fill, pump_class=pump_class, phase=phase)
     assert fast._plan is not None and slow._plan is None
     assert fast.block_event_steps > 0.5 * fast.stats.steps
     micro_steps = np.abs(np.diff(rows_c[:, -4])).sum()       # the pump's count state (x[1]; the lag's x last)
@@ -118,12 +119,15 @@ def test_the_compiled_block_events_equal_the_python_loop(seed, fill, pump_class)
     assert fast.block.nfev == slow.block.nfev and fast.stats.steps == slow.stats.steps
 
 
-def test_the_pump_level_counter_is_its_next_event_time_and_time_event():
+@pytest.mark.parametrize("phase", [0.0, 0.3, 0.75])
+def test_the_pump_level_counter_is_its_next_event_time_and_time_event(phase):
     """The data the pump opts in with describe its own methods: the next micro-step from the
-    closed form and the count after it, at random states and commands (Python on the data)."""
-    pump = SyringePump("p", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse", fill_volume=3e-12)
+    closed form and the count after it, at random states and commands and micro-step phases
+    (Python on the data)."""
+    pump = SyringePump("p", syringe_volume=250e-9, stroke=60e-3, mode="follow", fidelity="pulse", fill_volume=3e-12,
+                       step_phase=phase)
     kind = pump.compiled_time_event()
-    assert isinstance(kind, LevelCounter)
+    assert isinstance(kind, LevelCounter) and kind.phase == phase
     rng = np.random.default_rng(0)
     for _ in range(500):
         x = np.array([rng.uniform(-0.2, 1.2) * pump.fill, rng.integers(-1, 6), 0.0, 0.0])
@@ -135,7 +139,7 @@ def test_the_pump_level_counter_is_its_next_event_time_and_time_event():
         if (v >= kind.upper and q > 0) or (v <= 0 and q < 0):
             q = 0.0
         n = x[kind.count_state]
-        target = (n + 1) * kind.level if q > 0 else n * kind.level
+        target = (n + 1 - kind.phase if q > 0 else n - kind.phase) * kind.level
         expected = None
         if q != 0 and 0 <= target <= kind.upper:
             s = (target - v) / kind.gain / q * kind.gain
@@ -143,7 +147,7 @@ def test_the_pump_level_counter_is_its_next_event_time_and_time_event():
         assert pump.next_event_time(t) == expected
         after = pump.time_event(t, x.copy(), u)
         if q != 0:
-            c = min(max(v, 0.0), kind.upper) / kind.level
+            c = min(max(v, 0.0), kind.upper) / kind.level + kind.phase
             n = np.ceil(c - kind.tol) - 1 if q < 0 else np.floor(c + kind.tol)
         assert after[kind.count_state] == n
 

@@ -361,7 +361,7 @@ class SyringePump(ContinuousComponent):
             return None
         from cosim.masters.compiled_events import LevelCounter
         return LevelCounter(value_state=0, count_state=1, rate_input=0, gain=self.gain, level=self.step_volume,
-                            upper=self.fill, tol=self._TOL)
+                            upper=self.fill, tol=self._TOL, phase=self.phase)
 
     def casadi_form(self):
         """The same continuous form as CasADi expressions (components.fluidics.pump_equations)."""

@@ -55,7 +55,7 @@ import numpy as np
 EV_HEADER = 22      # the tables start at ev[22]
 # what ``HybridMaster._block_events`` reports after a call of the loop
 TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"
-CNT_FIELDS = 7      # value state, count state, P index of the rate input, gain, level, upper, tol
+CNT_FIELDS = 8      # value state, count state, P index of the rate input, gain, level, upper, tol, phase
 HOLD_FIELDS = 3     # P index, period, source value
 
 EVENTS_C = r"""
@@ -71,9 +71,9 @@ static double ev_rate(const double *c, const double *x, const double *p) {
 static double ev_bound(const double *cnt, int ncnt, double t, const double *x, const double *p) {
   double te = INFINITY;
   for (int k = 0; k < ncnt; k++) {
-    const double *c = cnt + 7 * k;
+    const double *c = cnt + 8 * k;
     double q = ev_rate(c, x, p), v = x[(int)c[0]], n = x[(int)c[1]];
-    double target = q > 0 ? (n + 1) * c[4] : n * c[4];
+    double target = (q > 0 ? n + 1 - c[7] : n - c[7]) * c[4];
     if (q != 0 && 0 <= target && target <= c[5]) {
       double dv = (target - v) / c[3];
       double s = dv / q * c[3];
@@ -86,13 +86,13 @@ static double ev_bound(const double *cnt, int ncnt, double t, const double *x, c
 /* the counters' time events (SyringePump.time_event): the levels passed join the count */
 static void ev_time_events(const double *cnt, int ncnt, double *x, const double *p) {
   for (int k = 0; k < ncnt; k++) {
-    const double *c = cnt + 7 * k;
+    const double *c = cnt + 8 * k;
     double q = ev_rate(c, x, p);
     if (q != 0) {
       double v = x[(int)c[0]];
       v = 0.0 > v ? 0.0 : v;          /* min(max(v, 0), upper) as Python's */
       v = c[5] < v ? c[5] : v;
-      double r = v / c[4];
+      double r = v / c[4] + c[7];
       x[(int)c[1]] = q < 0 ? ceil(r - c[6]) - 1.0 : floor(r + c[6]);
     }
   }
@@ -199,8 +199,9 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
 class LevelCounter:
     """A time event as data (module docstring): the count state ``count_state`` of the levels
     k ``level`` that the state ``value_state``, integrating ``gain`` times the input ``rate_input``,
-    has passed inside [0, ``upper``]; ``tol`` the fraction of a level within which a level counts as
-    reached.  Indices are the component's own (state and input order)."""
+    has passed inside [0, ``upper``], level k reached at (k - ``phase``) ``level``; ``tol`` the
+    fraction of a level within which a level counts as reached.  Indices are the component's own
+    (state and input order)."""
     value_state: int
     count_state: int
     rate_input: int
@@ -208,6 +209,7 @@ class LevelCounter:
     level: float
     upper: float
     tol: float
+    phase: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -294,7 +296,7 @@ def plan(master) -> EventPlan | None:
             return None
         off = block.slices[k].start
         counters.append([off + kind.value_state, off + kind.count_state, m, kind.gain, kind.level, kind.upper,
-                         kind.tol])
+                         kind.tol, kind.phase])
     holds = []
     for key, T, src, o, f in block._holds:
         if src is None or key not in p_index:
