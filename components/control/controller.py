@@ -468,10 +468,11 @@ class TrackerController(DiscreteComponent):
             if ki > 0.0:    # back-calculation, tracking time 1/e
                 self.integral += (T * e) * (sat - raw) * G / (ki * e)
             return raw, sat
-        if self.robust is not None:      # run every frame: its histories are the loop's (bumpless transfer)
-            raw = self.robust.command(self._y_frame, e, G * self.history[-1][1]) / G
+        if self.robust is not None:      # its histories run every frame: they are the loop's (bumpless transfer)
             if self._robust_in_control(e):
+                raw = self.robust.command(self._y_frame, e, G * self.history[-1][1]) / G
                 return raw, _clip(raw, -p.delta_max, p.delta_max)
+            self.robust.observe(self._y_frame, G * self.history[-1][1])     # the LQG's frame: no command formed
         if p.law in ("lqg", "scheduled"):
             k_row = self._lqg(e)[2]
             w_pred = self.tracker.kx.propagate(w, self._segments(self.tracker.t, t))

@@ -330,7 +330,8 @@ class RobustLaw:
     ``command(y, e, s_last)`` takes the position y_k the frame shows and returns the raw
     s_k [m] (the caller divides by G, clips to +-delta_max and hands the applied G delta to
     ``applied``); the histories start at the first call, y filled with y_k and s with
-    ``s_last`` (the command held then); ``reset`` drops them (control off)."""
+    ``s_last`` (the command held then); ``observe`` keeps them without forming the command;
+    ``reset`` drops them (control off)."""
 
     def __init__(self, rows):
         rows = sorted(rows, key=lambda r: float(r["strain_rate"]))
@@ -350,16 +351,21 @@ class RobustLaw:
         x = math.log(max(e, 1e-9))
         return np.array([np.interp(x, self.log_e, col) for col in self.table.T])
 
-    def command(self, y: float, e: float, s_last: float) -> float:
-        N, D = controller_polynomials(self.coefficients(e))
+    def observe(self, y: float, s_last: float) -> None:
+        """Enter y_k in the histories without forming the command (the scheduled law keeps them
+        while the LQG is in control: bumpless transfer).  The first call fills y with y_k and
+        s with ``s_last``; both hold n + 1 values (N's c_0..c_n, D's d_1..d_{n+1})."""
         if self.y is None:
-            self.y = np.full(len(N), float(y))
-            self.s = np.full(len(D) - 1, float(s_last))
+            n1 = (self.table.shape[1] + 1) // 2
+            self.y = np.full(n1, float(y))
+            self.s = np.full(n1, float(s_last))
         else:
-            self.y = np.roll(self.y, 1)
-            self.y[0] = y
+            self.y = np.concatenate(([y], self.y[:-1]))
+
+    def command(self, y: float, e: float, s_last: float) -> float:
+        self.observe(y, s_last)
+        N, D = controller_polynomials(self.coefficients(e))
         return float(-(N @ self.y) - D[1:] @ self.s)
 
     def applied(self, s: float):
-        self.s = np.roll(self.s, 1)
-        self.s[0] = s
+        self.s = np.concatenate(([s], self.s[:-1]))
