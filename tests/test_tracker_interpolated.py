@@ -95,3 +95,41 @@ def test_nodes_are_exact_and_shared_by_the_interval():
     assert type(models[0]) is DiscreteModel and type(models[-1]) is DiscreteModel
     assert all(m.nodes[0] is models[0] and m.nodes[1] is models[-1] for m in models[1:-1])
     assert len(built) == 3              # the two nodes and the interval's midpoint check
+
+
+def _linear_between_numpy(M, M_lo, M_hi, w, tol, n_step):
+    """The check as the numpy expression it is documented by (the reference; inf - inf is NaN)."""
+    M = np.asarray(M, float)
+    with np.errstate(invalid="ignore"):
+        return bool((np.abs(M_lo + w * (M_hi - M_lo) - M)
+                     <= np.maximum(tol * np.abs(M).max(), np.abs(M_hi - M_lo) / (2 * n_step))).all())
+
+
+def test_the_linearity_check_on_floats_gives_the_numpy_expressions_answer():
+    """_linear_between (element by element on floats) against the numpy expression: random
+    3 x 3, 3 x 1 and 2 x 2 triples around the bound (every element 0.3, 0.99, 1, 1.01 or 3 bounds
+    off, either sign), a jump, and NaN / inf entries in each of M, M_lo, M_hi; both answers occur."""
+    from components.control.tracker import _linear_between
+    rng = np.random.default_rng(7)
+    answers = []
+    for shape in [(3, 3), (3, 1), (2, 2)]:
+        for _ in range(300):
+            lo = rng.standard_normal(shape) * 10.0 ** rng.integers(-12, 3)
+            hi = lo * (1.0 + 0.01 * rng.standard_normal(shape))
+            w = float(rng.choice([0.5, 0.125, rng.random()]))
+            tol, n_step = 1e-4, int(rng.choice([1, 8, 16]))
+            mid = lo + w * (hi - lo)
+            bound = np.maximum(tol * np.abs(mid).max(), np.abs(hi - lo) / (2 * n_step))
+            M = mid + bound * float(rng.choice([0.3, 0.99, 1.0, 1.01, 3.0])) * rng.choice([-1.0, 1.0], shape)
+            cases = [M, np.where(rng.random(shape) < 0.2, M + 100.0 * np.abs(M).max(), M)]
+            for bad in (np.nan, np.inf, -np.inf):
+                for which in range(3):
+                    trio = [M.copy(), lo.copy(), hi.copy()]
+                    trio[which].flat[rng.integers(trio[which].size)] = bad
+                    got = _linear_between(trio[0], trio[1], trio[2], w, tol, n_step)
+                    assert got == _linear_between_numpy(trio[0], trio[1], trio[2], w, tol, n_step)
+            for C in cases:
+                got = _linear_between(C, lo, hi, w, tol, n_step)
+                assert got == _linear_between_numpy(C, lo, hi, w, tol, n_step)
+                answers.append(got)
+    assert 0.2 < np.mean(answers) < 0.5

@@ -271,10 +271,23 @@ def _linear_between(M, M_lo, M_hi, w: float, tol: float, n_step: int) -> bool:
     """Is M (the grid point's) within max(tol max|M|, |M_hi - M_lo| / (2 n_step)) of (1 - w) M_lo
     + w M_hi elementwise?  The second bound is half a grid step of the nodes' mean slope: what
     quantising e to the grid already moves M by, so interpolating at most doubles that; a jump
-    between the nodes (the scheduled law's switch of q_bias, a schedule's branch) fails it."""
-    M = np.asarray(M, float)
-    return bool((np.abs(M_lo + w * (M_hi - M_lo) - M)
-                 <= np.maximum(tol * np.abs(M).max(), np.abs(M_hi - M_lo) / (2 * n_step))).all())
+    between the nodes (the scheduled law's switch of q_bias, a schedule's branch) fails it.
+
+    On Python floats, element by element (the same operations as the numpy expression
+    |M_lo + w (M_hi - M_lo) - M| <= maximum(tol max|M|, |M_hi - M_lo| / (2 n_step)), so the same
+    answer, NaN included: 0.6x numpy's time for a 3 x 3 matrix, whose per-call cost dominated;
+    six per node interval, issue 14)."""
+    m, lo, hi = (np.asarray(X, float).ravel().tolist() for X in (M, M_lo, M_hi))
+    scale = tol * max(map(abs, m))
+    half = 2 * n_step
+    for a, b, c in zip(lo, hi, m):
+        d = b - a
+        bound = abs(d) / half
+        if bound < scale:
+            bound = scale
+        if not abs(a + w * d - c) <= bound:
+            return False
+    return True
 
 
 class _Tail:
