@@ -273,10 +273,10 @@ def _linear_between(M, M_lo, M_hi, w: float, tol: float, n_step: int) -> bool:
     quantising e to the grid already moves M by, so interpolating at most doubles that; a jump
     between the nodes (the scheduled law's switch of q_bias, a schedule's branch) fails it.
 
-    On Python floats, element by element (the same operations as the numpy expression
-    |M_lo + w (M_hi - M_lo) - M| <= maximum(tol max|M|, |M_hi - M_lo| / (2 n_step)), so the same
-    answer, NaN included: 0.6x numpy's time for a 3 x 3 matrix, whose per-call cost dominated;
-    six per node interval, issue 14)."""
+    On Python floats, element by element: the operations of the numpy expression
+    |M_lo + w (M_hi - M_lo) - M| <= maximum(tol max|M|, |M_hi - M_lo| / (2 n_step)) in its order,
+    so the same answer (NaN and inf included), in 0.4x its time for a 3 x 3 matrix (numpy's
+    per-call cost dominated; six checks per node interval, issue 14)."""
     m, lo, hi = (np.asarray(X, float).ravel().tolist() for X in (M, M_lo, M_hi))
     scale = tol * max(map(abs, m))
     half = 2 * n_step
