@@ -12,8 +12,8 @@ description: >
   law (scenarios/tuned/hold_and_ramp.yaml: the predictor LQG below 30 1/s, the robust law above,
   both for true/model G 0.7-1.3), e estimated from the commanded flows through the chip and
   valve model (never read from the chip), capture at e T = 0.3, then constant-level holds up to
-  the 60 fps envelope: 49.31 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's
-  (`cosim envelope`, scenarios/results/envelope.md); the top level, 1.316 uL/min, is 49.3 1/s
+  the 60 fps envelope: 51.67 1/s held 5 s with the true G 0.7, 1.0 and 1.3 x the model's
+  (`cosim envelope`, scenarios/results/envelope.md); the top level, 1.379 uL/min, is 51.67 1/s
   by the model.
 assembly: components.device:STRETCHER
 duration: 16 s
@@ -35,14 +35,14 @@ components:
       capture_eT: 0.3                # capture at e T = 0.3, then ramp
       q_cell_inject: 0.3 uL/min      # the thesis's 0.6 on top of the capture flow loses the cell
                                      # before capture (COVARIANCE at 3.43 s, e = 19.8 1/s)
-      levels:                        # constant-level holds up to the 60 fps envelope (49.3 1/s)
+      levels:                        # constant-level holds up to the 60 fps envelope (51.67 1/s)
         - {q: 0.5 uL/min, hold: 1.5 s}
         - {q: 0.585 uL/min, hold: 1.5 s}
         - {q: 0.684 uL/min, hold: 1.5 s}
         - {q: 0.8 uL/min, hold: 1.5 s}
         - {q: 0.934 uL/min, hold: 1.5 s}
         - {q: 1.093 uL/min, hold: 1.5 s}
-        - {q: 1.316 uL/min, hold: 1.5 s}
+        - {q: 1.379 uL/min, hold: 1.5 s}
 outputs: [transport.x, transport.y, controller.x_est, controller.y_est, controller.xs_est,
           controller.phase, controller.lost, controller.loss_reason, controller.loss_time,
           controller.loss_strain_rate, controller.capture_time, controller.level,
