@@ -320,9 +320,13 @@ def _check_partial(out: Path) -> None:
     assert not out.exists()
 
 
-def test_a_disk_that_fills_during_the_run_stops_it_with_one_line_and_keeps_the_data(small_disk, capsys, monkeypatch):
+@pytest.mark.parametrize("flush_interval", [0.05, 1e9])
+def test_a_disk_that_fills_during_the_run_stops_it_with_one_line_and_keeps_the_data(small_disk, capsys, monkeypatch,
+                                                                                     flush_interval):
+    """Flushed every 0.05 s, or once for the whole run (a loaded machine's long flush interval
+    taken to the limit): the rows that fit are written before the stream stops."""
     from cosim.results import ResultsStream
-    monkeypatch.setattr(ResultsStream, "FLUSH_INTERVAL", 0.05)
+    monkeypatch.setattr(ResultsStream, "FLUSH_INTERVAL", flush_interval)
     monkeypatch.setattr(ResultsStream, "FREE_MARGIN", 64_000)
     out = small_disk / "run"
     assert main(["run", str(DATA / "oscillator.yaml"), "--out", str(out), "--quiet", "--set", "duration=100 s"]) == 1
@@ -330,19 +334,6 @@ def test_a_disk_that_fills_during_the_run_stops_it_with_one_line_and_keeps_the_d
     assert len(err.splitlines()) == 1 and "disk full" in err and "is kept in" in err
     _check_partial(out)
     assert json.loads((out.with_name("run.partial") / "summary.json").read_text())["complete"] is False
-
-
-def test_a_batch_larger_than_the_room_left_keeps_the_rows_that_fit(small_disk, capsys, monkeypatch):
-    """One flush for the whole run (a loaded machine's long flush interval, taken to the limit):
-    the rows that fit are written before the stream stops, not none of them."""
-    from cosim.results import ResultsStream
-    monkeypatch.setattr(ResultsStream, "FLUSH_INTERVAL", 1e9)
-    monkeypatch.setattr(ResultsStream, "FREE_MARGIN", 64_000)
-    out = small_disk / "run"
-    assert main(["run", str(DATA / "oscillator.yaml"), "--out", str(out), "--quiet", "--set", "duration=100 s"]) == 1
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "disk full" in err and "is kept in" in err
-    _check_partial(out)
 
 
 def test_enospc_inside_hdf5_is_one_line_and_no_crash(small_disk):
