@@ -49,7 +49,7 @@ outputs: [transport.x, transport.y, controller.x_est, controller.y_est, controll
           controller.delta, controller.saturated, controller.highest_strain_rate_held,
           controller.command_left, controller.command_right, controller.strain_rate_est,
           valve_left.gap, valve_right.gap, chip.p_inlet, chip.p_centre, chip.p_valve_left,
-          chip.p_valve_right, chip.strain_rate, chip.x_stagnation, chip.y_stagnation,
+          chip.p_valve_right, chip.strain_rate, chip.strain, chip.x_stagnation, chip.y_stagnation,
           cell.D, cell.D_x, camera.D_meas, camera.D_abs, camera.found, pump_main.volume, pump_cell.volume,
           chip.volume_out, chip.volume_stored, chip.volume_displaced, chip.volume_pumped,
           tubing_main.volume_stored, tubing_cell.volume_stored, tubing_main.volume_out, tubing_cell.volume_out]

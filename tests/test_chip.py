@@ -197,3 +197,43 @@ def test_uses_fem_coefficients_when_available():
     assert chip.coefficient_source == "components.fluidics.crossslot_flow"
     chip2 = ChipNetwork("chip", alpha=1.0)
     assert chip2.alpha == 1.0 and chip2.dxs == c["dxs_d_outlet_imbalance"]
+
+
+@pytest.mark.parametrize("kind", ["lumped", "pressure_fed"])
+def test_the_strain_output_integrates_the_strain_rate(kind):
+    """d strain / dt = strain_rate at random states, flows or inlet pressures, gaps and swept
+    flows (the outlet arms' flow is the outflow minus the swept flow: the nodes downstream of
+    the centre are algebraic), and strain = 0 at rest."""
+    from components.fluidics.chip import PressureFedChip
+    chip = ChipNetwork("chip") if kind == "lumped" else PressureFedChip("chip")
+    names = chip.output_names()
+    n = chip.nc
+    assert chip.outputs(0.0, np.zeros(n + 5), np.array([0.0, 0.0, 100e-6, 100e-6, 0.0, 0.0]))[names.index("strain")] == 0
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        x = np.r_[rng.uniform(0, 50, n), rng.uniform(0, 1e-9, 5)]
+        feed = rng.uniform(0, 2, 2) * (UL_MIN if kind == "lumped" else 30.0)
+        u = np.r_[feed, rng.uniform(2e-6, 200e-6, 2), rng.normal(0, 0.3 * UL_MIN, 2)]
+        dx = chip.derivatives(0.0, x, u)
+        y = chip.outputs(0.0, x, u)
+        rate = chip.strain_per_volume * (dx[n] + dx[n + 1] - dx[n + 3])
+        assert rate == pytest.approx(y[names.index("strain_rate")], rel=1e-9, abs=1e-12)
+        assert y[names.index("strain")] == pytest.approx(chip.strain_per_volume * (x[n] + x[n + 1] - x[n + 3]), rel=1e-14)
+
+
+def test_the_strain_over_a_run_is_the_time_integral_of_the_strain_rate():
+    """Exact steps with ramped flows and moving gaps: strain(t) against the trapezoid of the
+    strain rate sampled at every 1e-4 s step (second-order in the step)."""
+    chip = ChipNetwork("chip")
+    dt, integral, e_prev = 1e-4, 0.0, 0.0
+    for k in range(3000):
+        t = k * dt
+        ins = {"q_main": 2 * UL_MIN * (1 + 0.5 * math.sin(7 * t)), "q_cell": 0.2 * UL_MIN,
+               "gap_left": 60e-6 * (1 + 0.3 * math.sin(20 * t)), "gap_right": 60e-6,
+               "q_displaced_left": 0.05 * UL_MIN * math.cos(20 * t)}
+        chip.set_inputs(ins)
+        assert chip.do_step(t, dt) == 0
+        e = chip.get_output("strain_rate")
+        integral += 0.5 * (e_prev + e) * dt          # from rest: e = 0 at t = 0
+        e_prev = e
+    assert chip.get_output("strain") == pytest.approx(integral, rel=2e-4)   # 5e-5 off; a lost swept flow: 2e-2

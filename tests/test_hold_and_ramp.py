@@ -140,6 +140,36 @@ def test_summary_statistics_are_time_averages_on_an_event_grid():
     assert _reduce(t[whole], (A * wave)[whole], "rms") == pytest.approx(A / math.sqrt(2), rel=1e-3)
 
 
+@pytest.mark.parametrize("e0", [18.0, 33.0, 50.0])
+def test_a_level_mean_strain_rate_counts_the_pulses_between_the_samples(e0):
+    """The strain rate pulses after each pump micro-step (a 3 ms bump at 20 Hz) and the record
+    samples it only between the pulses (at events: frames, latches, the micro-steps' instants):
+    the samples' time average misses the pulses' share; the change of the recorded strain (the
+    exact integral) over the level gives the true mean, at every level rate."""
+    from components.control.supervisor import Phase
+    from components.studies.hold_and_ramp_report import summarise
+    bump, width, period = 0.2 * e0, 3e-3, 0.05
+    t = np.unique(np.concatenate([np.arange(0.0, 2.0, 1 / 60), np.arange(0.0, 2.0, period), [2.0]]))
+    pulse_area = bump * width / 2                       # a triangle of height bump, base width
+
+    def strain_at(tt):                                  # the exact integral: no sample falls inside a pulse
+        return e0 * tt + pulse_area * np.floor(tt / period + 1e-9)
+    strain = strain_at(t)
+    on = t[(t >= 1.0) & (t < 2.0)]                      # the last level; its last half (the report's window)
+    ta, tb = on[on >= 0.5 * (on[0] + on[-1])][0], on[-1]
+    true_mean = (strain_at(tb) - strain_at(ta)) / (tb - ta)
+    assert true_mean > 1.005 * e0                       # the pulses: 0.6 % of the mean
+    phase = np.where(t >= 2.0, float(Phase.DONE), float(Phase.RAMP))
+    level = np.where(t < 1.0, 0.0, 1.0)
+    rec = {"time": t, "controller.phase": phase, "controller.lost": np.zeros_like(t), "controller.level": level,
+           "chip.strain_rate": np.full_like(t, e0), "controller.strain_rate_est": np.full_like(t, true_mean)}
+    sampled = summarise(rec)
+    exact = summarise({**rec, "chip.strain": strain})
+    assert sampled["highest_strain_rate_held_per_s"] == pytest.approx(e0, rel=1e-12)     # the bias
+    assert exact["highest_strain_rate_held_per_s"] == pytest.approx(true_mean, rel=1e-9)
+    assert exact["strain_rate_estimate_error_rel"] < 1e-9
+
+
 @pytest.mark.slow   # ~25-40 s idle: the fast set is kept under its 10-minute limit
 def test_loss_without_control_is_reported_not_a_crash():
     # no control: the saddle instability carries the cell out of the field of view

@@ -78,6 +78,16 @@ Flow near the centre (planar extension about the stagnation point, DESIGN 4):
     x_stagnation = dxs * W * (q_outlet_right - q_outlet_left) / (q_outlet_right + q_outlet_left)
     y_stagnation = dys * W * (q_arm_top - q_arm_bottom) / (q_arm_top + q_arm_bottom)
 
+The accumulated extension (Hencky strain of a fluid element held at the stagnation point)
+
+    strain = int strain_rate dt = alpha / (2 W^2 depth) (volume_out - volume_displaced)
+
+is exact from the integrator states: the valve nodes and chambers downstream of the centre are
+algebraic, so the outlet arms carry q_outlet_left + q_outlet_right = d volume_out/dt -
+d volume_displaced/dt.  A level's mean strain rate is its change over the level's time, which
+samples of strain_rate at the master's events do not give (they miss the pump micro-steps'
+pulses between events: 0.6 % low at the main job's top level, issue 14 session 13).
+
 alpha, dxs, dys come from components.fluidics.crossslot_flow.load_coefficients(W) (2D Stokes FEM)
 when that module is available and the parameters are not given.  Fallback defaults:
 
@@ -129,7 +139,7 @@ _OUT = ("p_inlet", "p_centre", "p_valve_left", "p_valve_right", "q_outlet_left",
         "q_arm_top", "q_arm_bottom", "strain_rate", "x_stagnation", "y_stagnation",
         "volume_stored", "volume_out", "p_pump_main", "p_pump_cell", "q_cell_channel",
         "volume_pumped", "R_valve_left", "R_valve_right", "p_chamber_left", "p_chamber_right",
-        "R_chamber_left", "R_chamber_right", "volume_displaced", "work_displaced")
+        "R_chamber_left", "R_chamber_right", "volume_displaced", "work_displaced", "strain")
 _GAPS = ("gap_left", "gap_right", "q_displaced_left", "q_displaced_right")
 
 
@@ -222,6 +232,7 @@ class ChipNetwork(ContinuousComponent):
                depends_on=_GAPS[:2], nominal=1e9),
         output("volume_displaced", "m^3", 0.0, "integral of q_displaced_left + q_displaced_right", nominal=1e-13),
         output("work_displaced", "J", 0.0, "work of the membranes on the liquid, int p_chamber q_displaced dt", nominal=1e-12),
+        output("strain", "1", 0.0, "accumulated extension int strain_rate dt (the Hencky strain at the centre)", nominal=1.0),
     )
 
     # ---- set-up ---------------------------------------------------------------------
@@ -292,6 +303,7 @@ class ChipNetwork(ContinuousComponent):
         else:
             self.coefficient_source = "parameters"
         self.alpha, self.dxs, self.dys = vals
+        self.strain_per_volume = self.alpha / (2.0 * self.W ** 2 * self.D)   # strain_rate per outlet-arm flow
         self._sys_cache: OrderedDict = OrderedDict()
         self.x = np.zeros(self.nc + 5)
 
@@ -494,7 +506,7 @@ class ChipNetwork(ContinuousComponent):
                       self.dxs * self.W * imb_out, self.dys * self.W * imb_in,
                       stored, x[n] + x[n + 1], P[self.source_nodes[0]], P[self.source_nodes[1]],
                       q_cellch, x[n + 2], s["Rl"], s["Rr"], *p_ch, *s["R_chamber"],
-                      x[n + 3], x[n + 4]])
+                      x[n + 3], x[n + 4], self.strain_per_volume * (x[n] + x[n + 1] - x[n + 3])])
         if self.output_rows is None:
             return y
         in_p, in_u = s["inflow"]

@@ -118,7 +118,7 @@ def chip_function(chip) -> ca.Function:
                    chip.dxs * chip.W * imb_out, chip.dys * chip.W * imb_in,
                    ca.dot(Cc, pc) if nc else 0.0, x[nc] + x[nc + 1],
                    node(chip.source_nodes[0]), node(chip.source_nodes[1]), q_cellch, x[nc + 2], Rg[0], Rg[1], p_ch[0], p_ch[1], R_ch[0], R_ch[1],
-                   x[nc + 3], x[nc + 4])
+                   x[nc + 3], x[nc + 4], chip.strain_per_volume * (x[nc] + x[nc + 1] - x[nc + 3]))
     if chip.output_rows is not None:
         y = ca.vertcat(y[chip.output_rows], *inflow)
     assert y.shape[0] == len(chip.output_names())

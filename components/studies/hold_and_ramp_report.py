@@ -11,11 +11,14 @@
   ``loss_strain_rate_per_s``;
 * ``highest_strain_rate_held_per_s``: the highest ramp level held for its whole hold time
   (the controller moved on to the next level, or finished): that level's mean chip strain
-  rate, time-averaged over its last half (settled); 0 if no level was completed.  A level on which the cell
+  rate over its last half (settled): the change of ``chip.strain`` (the exact integral of the
+  strain rate, components.fluidics.chip) over that time where it is recorded, else the time
+  average of the strain rate's samples (per event: they miss the pump micro-steps' pulses
+  between events and read 0.6 % low at the main job's top level); 0 if no level was completed.  A level on which the cell
   is lost does not count, nor the transient of a loss;
 * ``levels_completed``: how many ramp levels were held for their whole hold time;
 * ``strain_rate_estimate_error_rel``: per completed level, the controller's online estimate
-  against the chip's strain rate over the same samples (worst |e_hat/e - 1|);
+  (time-averaged) against the chip's mean strain rate over the same time (worst |e_hat/e - 1|);
 * ``D_at_hold_levels``: per ramp level, over the distinct camera frames of the last half of
   the level with a cell found: ``strain_rate`` (mean), ``D`` (mean of the camera's signed D
   along the flow axes, ``camera.D_meas``), ``D_true`` (mean of the model's signed D along the
@@ -68,7 +71,14 @@ def _last_half(t, idx):
     return idx[t[idx] >= 0.5 * (t[idx[0]] + t[idx[-1]])]
 
 
-def _completed_levels(out, t, phase, level, lost, e, e_est):
+def _mean_rate(t, idx, e, strain):
+    """Mean strain rate over the samples idx: the strain's change over their time, if recorded."""
+    if strain is not None and t[idx[-1]] > t[idx[0]]:
+        return float((strain[idx[-1]] - strain[idx[0]]) / (t[idx[-1]] - t[idx[0]]))
+    return time_mean(t[idx], e[idx])
+
+
+def _completed_levels(out, t, phase, level, lost, e, e_est, strain=None):
     """highest_strain_rate_held_per_s (and the estimate's error) from the levels held through."""
     from components.control.supervisor import Phase
 
@@ -81,7 +91,7 @@ def _completed_levels(out, t, phase, level, lost, e, e_est):
             continue                                  # lost on (or still in) this level
         out["levels_completed"] += 1
         idx = _last_half(t, np.flatnonzero(ramp & (level == lv)))
-        e_level = time_mean(t[idx], e[idx])
+        e_level = _mean_rate(t, idx, e, strain)
         out["highest_strain_rate_held_per_s"] = max(out["highest_strain_rate_held_per_s"], e_level)
         if e_est is not None:
             errs.append(abs(time_mean(t[idx], e_est[idx]) / e_level - 1.0))
@@ -124,7 +134,8 @@ def summarise(results, scenario=None) -> dict:
             out["position_error_rms_um"] = math.sqrt(time_mean(t[held], x[held] ** 2)) * 1e6
     level = _get(results, "controller.level")
     if level is not None and e is not None:
-        _completed_levels(out, t, phase, level, lost, e, _get(results, "controller.strain_rate_est"))
+        _completed_levels(out, t, phase, level, lost, e, _get(results, "controller.strain_rate_est"),
+                          _get(results, "chip.strain"))
     out["D_at_hold_levels"] = _D_per_level(results, t, phase, lost, e, _background_frames(scenario))
     vp = sum(v[-1] for v in (_get(results, "pump_main.volume"), _get(results, "pump_cell.volume"))
              if v is not None)
