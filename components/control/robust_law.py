@@ -76,7 +76,6 @@ import math
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 from scipy.optimize import minimize
-from scipy.signal import lfilter, ss2tf
 
 from components.control.design_plant import PlantDesign, saddle_actuator_model
 
@@ -86,6 +85,8 @@ TH = np.exp(1j * np.linspace(0.0, math.pi, 4001))
 
 def plant_polynomials(design: PlantDesign) -> tuple[np.ndarray, np.ndarray]:
     """(n_P, d_P) ascending in lam of s -> y (G = 1: s in metres), d_P(0) = 1."""
+    from scipy.signal import ss2tf        # design-time only: the controller's import stays light
+
     from components.control.gain_margin_bound import sampled_plant
 
     A, B = saddle_actuator_model(design.strain_rate, 1.0, design.lags)
@@ -119,6 +120,8 @@ def radius(plant, p, k: float = 1.0) -> float:
 def _h2(num, den, n: int = 600) -> float:
     """||num/den||_2 in lam (den(0) = 1) from the first n samples of the impulse response
     (the designs' poles are within rho = 0.99: the energy left after 600 samples is 0.99^1200 = 6e-6 of the first's)."""
+    from scipy.signal import lfilter
+
     m = max(len(num), len(den))
     imp = np.zeros(n)
     imp[0] = 1.0
