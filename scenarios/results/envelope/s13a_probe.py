@@ -33,10 +33,11 @@ from pathlib import Path
 
 import numpy as np
 
-from components.camera import camera as cam_mod
 from components.control import controller as ctl
 from components.control.envelope import OUTPUTS, Plan
 from cosim.sweep import run_point
+
+import camera_before_s13a          # this folder (the script's own)
 
 ap = argparse.ArgumentParser()
 ap.add_argument("e", type=float)
@@ -110,39 +111,8 @@ def sample(self, t_k, u):
 Orig.sample, Orig._x_model, Orig._follow_gap, Orig._law = sample, x_model, follow_gap, law
 
 
-def camera_do_step(self, t, dt):
-    """Camera._do_step before s13-a (isolation camera_start): sampled at k T, the state passed on
-    extrapolated by v t_exp / 2 with the velocity at k T."""
-    T, h = self.sample_period, 0.5 * self.exposure
-    eps = 1e-9 * T
-    k = math.ceil((t - eps) / T)
-    while k * T < t + dt - eps:
-        u = np.array(self.input_at(k * T - t), float)
-        vx, vy = (u[6], u[7]) if (u[6] != 0.0 or u[7] != 0.0) else (self.du[0], self.du[1])
-        u[0] += vx * h
-        u[1] += vy * h
-        self.sample(k * T, u)
-        k += 1
-    while self.queue and self.queue[0][0] <= t + dt + eps:
-        _, t_mid, meas = self.queue.popleft()
-        self._out["t_meas"] = t_mid
-        if meas is None:
-            self._out["found"] = 0.0
-        else:
-            self._out.update(meas)
-            self._out["found"] = 1.0
-
-
-def camera_next_event(self, t):
-    T = self.sample_period
-    nxt = (math.floor(t / T + 1e-9) + 1) * T
-    if self.queue and self.queue[0][0] > t:
-        nxt = min(nxt, self.queue[0][0])
-    return nxt
-
-
 if "camera_start" in a.iso:
-    cam_mod.Camera._do_step, cam_mod.Camera.next_event_time = camera_do_step, camera_next_event
+    camera_before_s13a.patch()
 args = argparse.Namespace(set=a.set, bracket=None, steps=a.steps, step_hold=0.4, capture_eT=0.3, capture_budget=3.0,
                           hold=a.hold, camera="render", junction_distance="1.5 mm")
 scenario = "scenarios/hold_and_ramp.yaml"
