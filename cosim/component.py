@@ -112,6 +112,8 @@ class Component(ABC):
     #: attributes that are caches, not state: left out of ``get_state`` snapshots
     not_state: ClassVar[tuple[str, ...]] = ()
     sample_period: float | None = None
+    #: sample instants at k sample_period + sample_offset (e.g. a camera's exposure midpoint)
+    sample_offset: float = 0.0
 
     def __init__(self, name: str = "component", **parameters):
         self.name = name
@@ -231,8 +233,9 @@ class Component(ABC):
         stepped or its state set (the hybrid master keeps it in a table until then)."""
         if not self.sample_period:
             return None
-        k = math.floor(t / self.sample_period + 1e-9) + 1
-        return k * self.sample_period
+        T, h = self.sample_period, self.sample_offset
+        k = math.floor((t - h) / T + 1e-9) + 1
+        return k * T + h
 
     # ---- rollback -------------------------------------------------------------------
     def get_state(self):
@@ -349,20 +352,21 @@ _NO_INDICATORS = np.zeros(0)
 
 
 class DiscreteComponent(Component):
-    """A sampled component: ``sample(t_k)`` runs at each t_k = k * sample_period.
+    """A sampled component: ``sample(t_k, u)`` runs at each instant t_k + sample_offset, t_k =
+    k * sample_period, with the inputs u there.
 
-    A step from ``t`` to ``t + dt`` processes every sample instant with t <= t_k < t + dt,
-    with the inputs extrapolated to t_k, so the component works at any macro step.
+    A step from ``t`` to ``t + dt`` processes every sample instant in [t, t + dt), with the
+    inputs extrapolated to it, so the component works at any macro step.
     """
 
     idle_if_inputs_unchanged: ClassVar[bool] = False
 
     def _do_step(self, t, dt):
-        T = self.sample_period
+        T, h = self.sample_period, self.sample_offset
         eps = 1e-9 * T
-        k = math.ceil((t - eps) / T)
-        while k * T < t + dt - eps:
-            status = self.sample(k * T, self.input_at(k * T - t))
+        k = math.ceil((t - h - eps) / T)
+        while k * T + h < t + dt - eps:
+            status = self.sample(k * T, self.input_at(k * T + h - t))
             if status is not None and status > Status.WARNING:
                 return status
             k += 1

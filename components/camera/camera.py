@@ -5,8 +5,8 @@ field and memory limits, exposure down to 1/20000 s), 4.4.4 / appendix K (analys
 appendix C (15 fps AxioCam, 20 ms exposure); data in components/data/cameras.yaml.
 
 Timing.  Frame k is exposed over [t_k, t_k + t_exp], t_k = k / f_frame.  The camera is
-sampled at the exposure midpoint t_k + t_exp / 2 and images the cell's state there (its inputs
-at that instant, the master stopping there: it is the camera's event); the renderer integrates
+sampled at the exposure midpoint t_k + t_exp / 2 (``sample_offset``) and images the cell's state
+there (its inputs at that instant, the master stopping there: it is the camera's event); the renderer integrates
 the position over the exposure about it (motion blur, constant velocity v, the inputs vx, vy or,
 if those are zero, the master's input derivatives).  Not the state at t_k extrapolated by
 v(t_k) t_exp / 2: the controller's command of t_k moves the stagnation point within the
@@ -76,7 +76,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from cosim.component import DiscreteComponent, ParameterError, Status
+from cosim.component import DiscreteComponent, ParameterError
 from cosim.variables import input, output, parameter
 
 from components.camera import compiled_analysis, compiled_frame, noise_model
@@ -195,6 +195,7 @@ class Camera(DiscreteComponent):
         if self.exposure < cam["exposure_min"] - 1e-15 or self.exposure > 1.0 / self.frame_rate + 1e-12:
             raise ParameterError("exposure", self.exposure, "outside [exposure_min, frame period]")
         self.sample_period = 1.0 / self.frame_rate
+        self.sample_offset = 0.5 * self.exposure          # sampled at the exposure midpoint
         self.latency = max(p.latency or cam["latency"] or self.sample_period, self.exposure)
         self.memory_frames = (cam["memory_pixels"] // (W * H)) if cam["memory_pixels"] else 0
         scene = {"phi_cell": p.phi_cell} if p.phi_cell > 0 else None
@@ -287,14 +288,15 @@ class Camera(DiscreteComponent):
             window = window_half_width(last.a, step, r.objective.psf_sigma / r.p, self.p.sigma_denoise)
         keep = self.last_frames is not None or self.p.keep_every
         every = int(self.p.keep_every)
-        stored = self.last_frames is not None or (every and (self.frames_taken - 1) % every == 0)   # this frame is kept
+        kept_every = bool(every) and (self.frames_taken - 1) % every == 0    # this frame joins ``kept``
         win = analysis_window((r.sensor.height, r.sensor.width), hint, window)
+        dark = win is None and r.light_misses(cell)
         m = None
-        if win is None and not stored and r.light_misses(cell):
+        if dark and self.last_frames is None and not kept_every:
             # the cell's light misses the ROI: a cell-free frame, not drawn (module docstring, Fidelity)
             m, frame = Measurement(False, "no_light"), None
         elif win is None:               # the whole ROI: its bin sums first (Prescan)
-            sums, pixels = r.draw_binned(None if r.light_misses(cell) else r.expected(cell), self.rng, Prescan.BIN)
+            sums, pixels = r.draw_binned(None if dark else r.expected(cell), self.rng, Prescan.BIN)
             if self.prescan.fires(sums):
                 frame, complete = pixels(), None
             else:
@@ -311,7 +313,7 @@ class Camera(DiscreteComponent):
         self.last_measurement = m
         if self.last_frames is not None:
             self.last_frames.append((t_mid, frame, m))
-        if self.p.keep_every and (self.frames_taken - 1) % int(self.p.keep_every) == 0:
+        if kept_every:
             self.kept.append((t_mid, frame, m))
         if not m.found:
             if self.centre_fitter is not None:
@@ -373,14 +375,10 @@ class Camera(DiscreteComponent):
 
     # ---- delivery -------------------------------------------------------------------------------
     def _do_step(self, t, dt):
-        """Frames whose exposure midpoint k T + t_exp / 2 is in [t, t + dt) (inputs there), then
-        the deliveries due by t + dt."""
-        T, h = self.sample_period, 0.5 * self.exposure
-        eps = 1e-9 * T
-        k = math.ceil((t - h - eps) / T)
-        while k * T + h < t + dt - eps:
-            self.sample(k * T, self.input_at(k * T + h - t))
-            k += 1
+        """Frames whose exposure midpoint is in [t, t + dt) (DiscreteComponent), then the
+        deliveries due by t + dt."""
+        status = super()._do_step(t, dt)
+        eps = 1e-9 * self.sample_period
         while self.queue and self.queue[0][0] <= t + dt + eps:
             _, t_mid, meas = self.queue.popleft()
             self._out["t_meas"] = t_mid
@@ -389,12 +387,11 @@ class Camera(DiscreteComponent):
             else:
                 self._out.update(meas)
                 self._out["found"] = 1.0
-        return Status.OK
+        return status
 
     def next_event_time(self, t):
         """The next exposure midpoint or delivery after t."""
-        T, h = self.sample_period, 0.5 * self.exposure
-        nxt = (math.floor((t - h) / T + 1e-9) + 1) * T + h
+        nxt = super().next_event_time(t)
         if self.queue and self.queue[0][0] > t:
             nxt = min(nxt, self.queue[0][0])
         return nxt

@@ -249,18 +249,15 @@ def realtime(quick: bool, log) -> dict:
     default hybrid master on the device with continuous-flow pumps (``realtime_variants``),
     interleaved in this process, each with its cell-trajectory error against HR_REFERENCE.  Every master holds the valve command to the next 1 kHz DAC instant (the
     hybrid master through the valves' ``held_inputs``), so the reference is the same model."""
-    import yaml
-
-    main_job = yaml.safe_load((SCEN / "hold_and_ramp.yaml").read_text())["duration"]   # the whole main job
-    dur = "duration=4 s" if quick else f"duration={main_job}"
+    dur = ["duration=4 s"] if quick else []        # else the main job's own duration
     masters = realtime_variants()
-    out = {"setup": f"hold_and_ramp.yaml, {dur.split('=')[1]}, reference {HR_REFERENCE.split('=', 1)[1]}, "
+    out = {"setup": f"hold_and_ramp.yaml, {'4 s' if quick else 'its duration'}, reference {HR_REFERENCE.split('=', 1)[1]}, "
                     f"load {'%.2f %.2f %.2f' % os.getloadavg()} at start"}
     for camera in ("ideal", "render"):
         out[camera] = {}
         ref = None
         for name, master in masters.items():
-            _, arr, err, o = run(SCEN / "hold_and_ramp.yaml", [dur, f"components.camera.parameters.fidelity={camera}", *master])
+            _, arr, err, o = run(SCEN / "hold_and_ramp.yaml", [*dur, f"components.camera.parameters.fidelity={camera}", *master])
             s = o.summary
             ref = arr if name == "reference" else ref
             cpu = o.stats.get("cpu_time_s")

@@ -215,11 +215,9 @@ class CompiledBlock:
         self._t[0] = t
         self._x[:] = X
         if self._kernel is not None:   # y and u are written in place (``bind``); x: views of one copy
-            if self._kernel.outputs(*self._load_args):
-                raise FloatingPointError("the compiled block failed to evaluate")
-            Xc = X.copy()
-            for comp, sl, y, u in self._views:
-                comp.x, comp.t, comp.y, comp.u = Xc[sl], t, y, u   # re-bound: a rollback's set_state replaces them
+            self.load_states(t, X)
+            for comp, _sl, y, u in self._views:
+                comp.y, comp.u = y, u      # re-bound: a rollback's set_state replaces them
             return
         Y, U = self._G()
         Y, U = Y.ravel(), U.ravel()

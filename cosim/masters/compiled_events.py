@@ -19,9 +19,10 @@ The kinds the loop knows (one C routine each, their parameters from the componen
   (``ContinuousBlock.next_latch`` / ``latch``).
 * :class:`LevelCounter` (the pulse pump): a state v integrating q = g u_r (u_r an outside input,
   q = 0 where v >= v_max and q > 0 or v <= 0 and q < 0) and a count n of the levels k dV it passed.
-  The next event is the instant v reaches the next level, t + ((n + 1) dV - v) / g / q g (q > 0;
-  n dV for q < 0), if that level is inside [0, v_max]; at it n = floor(c / dV + tol) (q > 0) or
-  ceil(c / dV - tol) - 1 (q < 0), c = v clipped to [0, v_max] (``SyringePump.next_event_time`` /
+  Level k is reached at (k - phi) dV (phi the pump's micro-step phase).  The next event is the
+  instant v reaches the next level, t + ((n + 1 - phi) dV - v) / g / q g (q > 0; (n - phi) dV for
+  q < 0), if that level is inside [0, v_max]; at it n = floor(c / dV + phi + tol) (q > 0) or
+  ceil(c / dV + phi - tol) - 1 (q < 0), c = v clipped to [0, v_max] (``SyringePump.next_event_time`` /
   ``time_event``, the same floating-point operations in the same order).
 * :class:`OnInputChange`: a time event that acts only where one of the component's outside inputs
   changed (the transport's release edge).  Inside one call of the loop the outside inputs other
@@ -273,10 +274,9 @@ def plan(master) -> EventPlan | None:
     if not master._loop_in_c or master.cosim or master._asked or master._refreshed_outside \
             or master._cvodes is not None or c is None or (block.has_indicators and c.Z is None):
         return None
-    from ..component import Component
     kinds = {}
     for k, comp in enumerate(block.comps):
-        has_schedule = type(comp).next_event_time is not Component.next_event_time or comp.sample_period
+        has_schedule = comp in master._scheduled
         if has_schedule or k in block._with_time_event:
             kind = comp.compiled_time_event()
             if kind is None or (has_schedule and not isinstance(kind, LevelCounter)):

@@ -563,11 +563,16 @@ class HybridMaster(Master):
         if self._deferred is not None and not t < t_end - 1e-12 * max(1.0, abs(t_end)):
             self._settle_in_python(t, on_step)       # the run's last step: no C call after it
         elif self._deferred is None:                 # as ``advance`` and ``run``
-            self.stats.steps += 1
-            self._checks(t, self.system.output_vector())
-            if on_step:
-                on_step(t)
+            self._step_done(t, on_step)
         return t
+
+    def _step_done(self, t, on_step):
+        """A master step ended at t with the block loaded there: counted, checked, recorded
+        (what ``advance`` and ``run`` do after a step)."""
+        self.stats.steps += 1
+        self._checks(t, self.system.output_vector())
+        if on_step:
+            on_step(t)
 
     def _settle_in_python(self, t, on_step):
         """The load and time events ``_settle`` left to the C loop (``_deferred``), done in Python,
@@ -575,10 +580,7 @@ class HybridMaster(Master):
         reached, self._deferred = self._deferred, None
         self.block.load(reached, self._X, outside=False)      # P as ``_settle`` set it
         self._X = self.block.apply_time_events(reached, self._X, loaded=True)
-        self.stats.steps += 1
-        self._checks(t, self.system.output_vector())
-        if on_step:
-            on_step(t)
+        self._step_done(t, on_step)
 
     def _table(self, t) -> list[float]:
         """The next events of the components outside the block, from the table (asked again once
@@ -628,18 +630,12 @@ class HybridMaster(Master):
             for row in rows[:n - 1]:        # each step's outputs as ``advance`` leaves them, then the checks
                 p[:] = row[cut:]           # and the record as in ``advance`` and ``run``
                 compiled.load_states(row[1], row[2:cut])
-                self.stats.steps += 1
-                self._checks(row[0], self.system.output_vector())
-                if on_step:
-                    on_step(row[0])
+                self._step_done(row[0], on_step)
             row = rows[n - 1]               # the last one in full (the block's load count, y and u bound)
             p[:] = row[cut:]
             self._X = row[2:cut].copy()
             block.load(row[1], self._X, outside=False)
-            self.stats.steps += 1
-            self._checks(row[0], self.system.output_vector())
-            if on_step:
-                on_step(row[0])
+            self._step_done(row[0], on_step)
             latched = block.latched
             changed = False
             for key, m, *_rest in plan.holds:
