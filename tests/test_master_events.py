@@ -301,3 +301,36 @@ def test_the_indicator_sign_test_agrees_with_the_array_rule():
         z_a, z_b = rng.choice(values, 3), rng.choice(values, 3)
         want = bool(((z_a != 0) & (np.sign(z_b) != np.sign(z_a))).any())
         assert sign_changed(z_a.tolist(), z_b.tolist()) == want, (z_a, z_b)
+
+
+class OffsetSampler(DiscreteComponent):
+    """Samples at k T + h (``sample_offset``), recording (t_k, the input there)."""
+
+    variables = (input("u", "V", 0.0, "input"), output("y", "V", 0.0, "last sample"))
+
+    def setup(self):
+        self.sample_period, self.sample_offset = 0.01, 0.003
+        self.seen = []
+
+    def sample(self, t_k, u):
+        self.seen.append((t_k, float(u[0])))
+        self.y[0] = u[0]
+
+
+@pytest.mark.parametrize("steps", [[0.001], [0.0035, 0.0007, 0.011], [0.05]])
+def test_a_sample_offset_moves_the_instants_and_the_inputs_at_any_macro_step(steps):
+    """Instants k T + h at any macro step (inside a step, at its start, several in one step),
+    the inputs extrapolated there (u = 2 t + 1 given as value and slope at each step's start),
+    t_k = k T passed to ``sample``; next_event_time is the next k T + h."""
+    c = OffsetSampler("s")
+    assert c.next_event_time(0.0) == pytest.approx(0.003) and c.next_event_time(0.003) == pytest.approx(0.013)
+    t, k = 0.0, 0
+    while t < 0.1 - 1e-12:
+        dt = min(steps[k % len(steps)], 0.1 - t)
+        c.set_inputs({"u": 2 * t + 1}, {"u": 2.0})
+        c.do_step(t, dt)
+        t += dt
+        k += 1
+    tk = np.array([s[0] for s in c.seen])
+    np.testing.assert_allclose(tk, 0.01 * np.arange(10), atol=1e-12)
+    np.testing.assert_allclose([s[1] for s in c.seen], 2 * (tk + 0.003) + 1, rtol=1e-12)
