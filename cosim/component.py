@@ -39,7 +39,12 @@ Discrete-time components derive from :class:`DiscreteComponent` and implement
 ``sample(t_k)``; event-driven masters step them only at their own event instants
 (``next_event_time``), from t_k to the next one.  ``idle_if_inputs_unchanged = True`` tells
 such a master that a sample whose inputs equal the previous sample's changes nothing (a hold,
-a quantiser), so it may skip it.  ``get_state``/``set_state`` snapshot everything for
+a quantiser), so it may skip it.  ``reads_at_samples = True`` declares that the sample instants
+only read the inputs (a camera's exposure: the frame is delivered later): no output changes there,
+the outputs change only at ``output_event_time``.  The hybrid master then steps such a component at
+its sample instant with the inputs there taken from the solver's dense output of the step that
+covers the instant, without an event of its own (the step is not cut there); the other masters
+step it at its ``next_event_time`` as any component.  ``get_state``/``set_state`` snapshot everything for
 rollback; a component that cannot restore itself sets ``can_rollback = False``.
 """
 from __future__ import annotations
@@ -112,6 +117,8 @@ class Component(ABC):
     #: attributes that are caches, not state: left out of ``get_state`` snapshots
     not_state: ClassVar[tuple[str, ...]] = ()
     sample_period: float | None = None
+    #: the sample instants only read the inputs, no output changes there (module docstring)
+    reads_at_samples: ClassVar[bool] = False
     #: sample instants at k sample_period + sample_offset (e.g. a camera's exposure midpoint)
     sample_offset: float = 0.0
 
@@ -231,11 +238,22 @@ class Component(ABC):
         """The next scheduled event strictly after ``t`` (sample instants by default).  A schedule:
         for every t' between t and the answer it gives the same answer until the component is
         stepped or its state set (the hybrid master keeps it in a table until then)."""
+        return self.next_sample_time(t)
+
+    def next_sample_time(self, t: float) -> float | None:
+        """The first sample instant k sample_period + sample_offset after ``t`` (to 1e-9 of a
+        period: an instant within that of t counts as passed); None without a sample period."""
         if not self.sample_period:
             return None
         T, h = self.sample_period, self.sample_offset
         k = math.floor((t - h) / T + 1e-9) + 1
         return k * T + h
+
+    def output_event_time(self, t: float) -> float | None:
+        """The next instant strictly after ``t`` at which the outputs may change, a schedule as
+        ``next_event_time``: its events without the sample instants for a component that
+        ``reads_at_samples`` (which overrides this), else ``next_event_time``."""
+        return self.next_event_time(t)
 
     # ---- rollback -------------------------------------------------------------------
     def get_state(self):

@@ -6,7 +6,9 @@ appendix C (15 fps AxioCam, 20 ms exposure); data in components/data/cameras.yam
 
 Timing.  Frame k is exposed over [t_k, t_k + t_exp], t_k = k / f_frame.  The camera is
 sampled at the exposure midpoint t_k + t_exp / 2 (``sample_offset``) and images the cell's state
-there (its inputs at that instant, the master stopping there: it is the camera's event); the renderer integrates
+there (its inputs at that instant; the sample only reads them, ``reads_at_samples``: the hybrid
+master hands them over from its solver's dense output without stopping there, the other masters
+step the camera there as at any event); the renderer integrates
 the position over the exposure about it (motion blur, constant velocity v, the inputs vx, vy or,
 if those are zero, the master's input derivatives).  Not the state at t_k extrapolated by
 v(t_k) t_exp / 2: the controller's command of t_k moves the stagnation point within the
@@ -117,6 +119,8 @@ def make_renderer(objective: str = "zeiss_40x_0.6", camera: str = "bench_60fps",
 
 class Camera(DiscreteComponent):
     """Camera + image analysis sampler (see the module docstring)."""
+
+    reads_at_samples = True      # a frame's outputs change at its delivery, not at its exposure
 
     variables = (
         parameter("objective", "", "zeiss_40x_0.6", "objective in cameras.yaml", type="string"),
@@ -395,6 +399,12 @@ class Camera(DiscreteComponent):
         if self.queue and self.queue[0][0] > t:
             nxt = min(nxt, self.queue[0][0])
         return nxt
+
+    def output_event_time(self, t):
+        """The next delivery after t: frame k's at k T + latency (``sample`` queues it there)."""
+        T, L = self.sample_period, self.latency
+        k = max(math.floor((t - L) / T + 1e-9) + 1, 0)
+        return k * T + L
 
     def _update_outputs(self):
         if hasattr(self, "_out"):

@@ -52,12 +52,13 @@ import numpy as np
 # ev[] header (doubles): the master time, the run's end and the step cap in, the counters out
 (EV_TM, EV_TEND, EV_H, EV_EPS, EV_RESTART, EV_LAST_H, EV_RTOL, EV_ATOL, EV_NTAB, EV_NHOLD, EV_NCNT, EV_CAP,
  EV_ROWS, EV_RESTARTS, EV_MAX_STEPS, EV_SOLVER_STEPS, EV_NFEV, EV_NJEV, EV_NP, EV_STEP, EV_BLOCK_EVENT,
- EV_SETTLE) = range(22)
-EV_HEADER = 22      # the tables start at ev[22]
+ EV_SETTLE, EV_NREAD, EV_READS, EV_READ_CAP) = range(25)
+EV_HEADER = 25      # the tables start at ev[25]
 # what ``HybridMaster._block_events`` reports after a call of the loop
 TAKEN, INTEGRATED, PYTHON = "taken", "integrated", "python"
 CNT_FIELDS = 8      # value state, count state, P index of the rate input, gain, level, upper, tol, phase
 HOLD_FIELDS = 3     # P index, period, source value
+READ_FIELDS = 4     # next sample instant, period, offset, the master's event delta
 
 EVENTS_C = r"""
 /* ---- the master's block events in C (cosim.masters.compiled_events) ---- */
@@ -99,16 +100,44 @@ static void ev_time_events(const double *cnt, int ncnt, double *x, const double 
   }
 }
 
+/* The sample reads of the solver step just taken, (io[11], io[0]] (HybridMaster._read_samples): for
+   each reader j whose instant r[0] is in it, a row (j, t_s, X(t_s), P) into reads, X(t_s) the step's
+   cubic Hermite (rodas.HermiteDense, the same operations), and the reader's next instant
+   (Component.next_sample_time at t_s + delta, the same operations).  Returns the rows written. */
+static int ev_reads(double *rd, int nread, const double *y_old, const double *f_old, const double *y,
+                    const double *f, const double *p, int np_, const double *io, double *reads, int n) {
+  const double t0 = io[11], t1 = io[0], hh = t1 - t0;
+  for (int j = 0; j < nread; j++) {
+    double *r = rd + 4 * j;
+    while (r[0] <= t1) {
+      double x = (r[0] - t0) / hh;
+      double *row = reads + (long)n * (2 + N + np_);
+      row[0] = j; row[1] = r[0];
+      for (int i = 0; i < N; i++) {
+        double d = y[i] - y_old[i], a = hh * f_old[i], b = hh * f[i];
+        row[2 + i] = y_old[i] + x * (a + x * (3 * d - 2 * a - b + x * (a + b - 2 * d)));
+      }
+      for (int i = 0; i < np_; i++) row[2 + N + i] = p[i];
+      n++;
+      r[0] = (floor((r[0] + r[3] - r[2]) / r[1] + 1e-9) + 1) * r[1] + r[2];
+    }
+  }
+  return n;
+}
+
 /* Master steps from ev[0] (module docstring of cosim.masters.compiled_events); y, f, z and io as
    rodas_run's (the solver at its last step end), scale the states' scales.  Rows of
-   (t, t_load, X, P) into rows.  Returns 0 (a step integrated to an outside event or the run's end:
+   (t, t_load, X, P) into rows, the sample reads' rows (ev_reads) into reads.  Returns 0 (a step integrated to an outside event or the run's end:
    Python finishes it; its h in ev[19], the counters' next event in ev[20]), 5 (at a step boundary: rows full or a step that does not advance),
    3 (a sign change inside a step), 4 (max_steps), 1 / 2 (rodas_run's failures). */
 CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *atol, double *y_old, double *f_old,
-                                      double *z, double *z_old, double *io, double *ev, double *scale, double *rows) {
+                                      double *z, double *z_old, double *io, double *ev, double *scale, double *rows,
+                                      double *reads) {
   const int ntab = (int)ev[8], nhold = (int)ev[9], ncnt = (int)ev[10], cap = (int)ev[11], np_ = (int)ev[18];
+  const int nread = (int)ev[22], read_cap = (int)ev[24];
   const double *tab = ev + %(header)d, *cnt = ev + %(header)d + ntab + 3 * nhold;
-  double *hold = ev + %(header)d + ntab;
+  double *hold = ev + %(header)d + ntab, *rd = ev + %(header)d + ntab + 3 * nhold + 8 * ncnt;
+  int reads_n = 0;
   const double t_end = ev[1], H = ev[2], eps = ev[3], rtol = ev[6], atol_fixed = ev[7];
   const int nz = (int)io[15];
   double tm = ev[0];
@@ -137,7 +166,13 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
     if (block_event < tm + h) h = block_event - tm;
     for (int j = 0; j < ntab; j++) if (tm < tab[j] && tab[j] < tm + h) h = tab[j] - tm;
     if (!(tm + h > tm)) { code = 5; break; }     /* Python raises its message */
-    double t_bound = tm + h;
+    double t_bound = tm + h, next_read = INFINITY;
+    int need = 0;      /* the reads this step can hold: room for them, or Python takes it */
+    for (int j = 0; j < nread; j++) {
+      if (rd[4 * j] < next_read) next_read = rd[4 * j];
+      if (rd[4 * j] <= t_bound) need += (int)((t_bound - rd[4 * j]) / rd[4 * j + 1]) + 2;
+    }
+    if (reads_n + need > read_cap) { code = 5; break; }
     if (ev[4] != 0.0) {     /* the restart (HybridMaster._start, Rodas.reset) at the master time */
       for (int i = 0; i < N; i++) {
         double s = fabs(y[i]);
@@ -156,12 +191,23 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
       io[1] = t_bound;
     }
     if (io[0] < t_bound) {
-      double left = ev[14] - ev[15] + 1;
-      io[10] = left < 2147483647.0 ? left : 2147483647.0;
-      int rc = rodas_run(p, y, f, atol, y_old, f_old, z, z_old, io, 0);
-      nfev += io[13]; njev += io[14];
-      ev[15] += io[12];
-      if (io[12] > 0) ev[5] = io[2];
+      int rc;
+      for (;;) {     /* one rodas_run to the bound, or one step per call while a read is due before it */
+        int one = next_read <= t_bound;
+        double left = ev[14] - ev[15] + 1;
+        io[10] = one ? 1.0 : (left < 2147483647.0 ? left : 2147483647.0);
+        rc = rodas_run(p, y, f, atol, y_old, f_old, z, z_old, io, 0);
+        nfev += io[13]; njev += io[14];
+        ev[15] += io[12];
+        if (io[12] > 0) ev[5] = io[2];
+        if (one && rc == 4) rc = 0;        /* the one step taken, short of the bound */
+        if (one && rc == 0 && io[12] > 0) {   /* a step with a sign change: Python reads it after the root */
+          reads_n = ev_reads(rd, nread, y_old, f_old, y, f, p, np_, io, reads, reads_n);
+          next_read = INFINITY;
+          for (int j = 0; j < nread; j++) if (rd[4 * j] < next_read) next_read = rd[4 * j];
+        }
+        if (rc || ev[15] > ev[14] || !(io[0] < t_bound)) break;
+      }
       if (rc) { code = rc; break; }
       if (ev[15] > ev[14]) { code = 4; break; }
     }
@@ -190,7 +236,7 @@ CASADI_SYMBOL_EXPORT int rodas_events(double *p, double *y, double *f, double *a
     rows_n++;
     tm = tm_next;
   }
-  ev[0] = tm; ev[12] = rows_n; ev[16] = nfev; ev[17] = njev;
+  ev[0] = tm; ev[12] = rows_n; ev[16] = nfev; ev[17] = njev; ev[23] = reads_n;
   return code;
 }
 """
@@ -225,13 +271,18 @@ class EventPlan:
     block component's schedule or time event is not data), and the rows it writes."""
 
     capacity = 64
+    read_capacity = 16
 
-    def __init__(self, block, holds, counters, edge_inputs):
+    def __init__(self, block, holds, counters, edge_inputs, readers=(), event_delta=0.0):
         self.block, self.n, self.n_p = block, block.n, len(block.compiled._p)
         self.holds = holds           # (block hold key, P index, period, source component, output, factor)
         self.edge_inputs = edge_inputs   # positions in ``outside_inputs`` of the OnInputChange components' inputs
         self.counters = np.array(counters, float).reshape(-1, CNT_FIELDS)
         self.rows = np.zeros((self.capacity, 2 + self.n + self.n_p))
+        # the sample reads (HybridMaster._read_samples): the readers' (period, offset), rows (j, t_s, X, P)
+        self.readers = [(c.sample_period, c.sample_offset) for c in readers]
+        self.event_delta = float(event_delta)
+        self.reads = np.zeros((self.read_capacity, 2 + self.n + self.n_p))
         self._ev = None
 
     def defers(self, before: list, after: list) -> bool:
@@ -240,20 +291,28 @@ class EventPlan:
         ``OnInputChange`` component changed (its time event is Python's)."""
         return all(before[j] == after[j] for j in self.edge_inputs)
 
-    def ev(self, tabled: list[float]) -> np.ndarray | None:
-        """The ev[] array with the outside components' next events ``tabled`` and the holds'
-        current source values (constant until the next of those events); None when one of those
-        is NaN (the Python loop's settle restarts at every step then)."""
-        nt, nh = len(tabled), len(self.holds)
+    def ev(self, tabled: list[float], reads: list[float] = ()) -> np.ndarray | None:
+        """The ev[] array with the outside components' next events ``tabled``, the readers' next
+        sample instants ``reads`` and the holds' current source values (constant until the next of
+        those events); None when one of those is NaN (the Python loop's settle restarts at every
+        step then)."""
+        nt, nh, nr = len(tabled), len(self.holds), len(self.readers)
         ev = self._ev
         if ev is None or ev[EV_NTAB] != nt:
-            ev = self._ev = np.zeros(EV_HEADER + nt + HOLD_FIELDS * nh + self.counters.size)
+            at = EV_HEADER + nt + HOLD_FIELDS * nh
+            ev = self._ev = np.zeros(at + self.counters.size + READ_FIELDS * nr)
             ev[EV_NTAB], ev[EV_NHOLD], ev[EV_NCNT] = nt, nh, len(self.counters)
             ev[EV_CAP], ev[EV_NP] = self.capacity, self.n_p
-            ev[EV_HEADER + nt + HOLD_FIELDS * nh:] = self.counters.ravel()
+            ev[EV_NREAD], ev[EV_READ_CAP] = nr, self.read_capacity
+            ev[at:at + self.counters.size] = self.counters.ravel()
             for j, (_key, m, T, *_src) in enumerate(self.holds):
                 ev[EV_HEADER + nt + 3 * j:EV_HEADER + nt + 3 * j + 2] = (m, T)
+            self._read_at = at + self.counters.size
+            for j, (T, h) in enumerate(self.readers):
+                ev[self._read_at + READ_FIELDS * j + 1:self._read_at + READ_FIELDS * (j + 1)] = (T, h, self.event_delta)
         ev[EV_HEADER:EV_HEADER + nt] = tabled
+        if nr:
+            ev[self._read_at:self._read_at + READ_FIELDS * nr:READ_FIELDS] = reads
         at = EV_HEADER + nt + 2
         for _key, _m, _T, src, o, f in self.holds:
             v = src.y[o] * f
@@ -307,4 +366,5 @@ def plan(master) -> EventPlan | None:
     position = {(k, i): j for j, (k, i, *_rest) in enumerate(block._outside_links)}
     edge_inputs = [position[(k, i)] for k, kind in kinds.items() if isinstance(kind, OnInputChange)
                    for i in kind.inputs if (k, i) in position]
-    return EventPlan(block, holds, counters, edge_inputs)
+    comps = master.system.components
+    return EventPlan(block, holds, counters, edge_inputs, [comps[n] for n in master._readers], master.event_delta)

@@ -300,7 +300,7 @@ class Kernel:
             self.outputs, self.rhs, self.run = self.lib.block_outputs, self.lib.block_rhs, self.lib.rodas_run
             self.events = self.lib.rodas_events      # the master's block events (cosim.masters.compiled_events)
             self.outputs.argtypes, self.rhs.argtypes = [ctypes.c_void_p] * 5, [ctypes.c_void_p] * 4
-            self.run.argtypes, self.events.argtypes = [ctypes.c_void_p] * 10, [ctypes.c_void_p] * 12
+            self.run.argtypes, self.events.argtypes = [ctypes.c_void_p] * 10, [ctypes.c_void_p] * 13
             self.outputs.restype = self.rhs.restype = self.run.restype = self.events.restype = ctypes.c_int
             if hasattr(self.lib, "block_indicators"):     # built with the compiled Z
                 self.indicators = self.lib.block_indicators
@@ -396,7 +396,7 @@ class CompiledRodas(Rodas):
         return steps, code == 3
 
     def run_events(self, ev: np.ndarray, scale: np.ndarray, rows: np.ndarray, z: np.ndarray,
-                   X: np.ndarray | None = None) -> int:
+                   X: np.ndarray | None = None, reads: np.ndarray | None = None) -> int:
         """The master's steps with block events only, in one C call (``rodas_events``, module
         docstring of cosim.masters.compiled_events): from the solver's last step end, or restarted
         from ``X`` at the master time ``ev[0]`` when given; ``z`` the indicators there.  Leaves the
@@ -410,7 +410,8 @@ class CompiledRodas(Rodas):
         else:
             self._ry[:] = X
         self.z[:] = z
-        code = self._events(*self._run_args[:-1], ev.ctypes.data, scale.ctypes.data, rows.ctypes.data)
+        code = self._events(*self._run_args[:-1], ev.ctypes.data, scale.ctypes.data, rows.ctypes.data,
+                            None if reads is None else reads.ctypes.data)
         if self._counter is not None:
             self._counter.nfev += int(ev[EV_NFEV])
             self._counter.njev += int(ev[EV_NJEV])

@@ -23,6 +23,19 @@ Three kinds of components (DESIGN 3):
   is due at t_e and leaves the outputs valid from t_e on (delta = ``event_delta``, 1 ns,
   only puts t_e inside the half-open sample window).  A component with
   ``idle_if_inputs_unchanged`` whose inputs equal those of its previous event is not stepped.
+  **Sample reads.**  A component whose sample instants only read its inputs
+  (``reads_at_samples``: the camera's exposure midpoint; its outputs change at its deliveries,
+  ``output_event_time``) has no event at those instants: the solver steps over them, and after
+  the solver step that covers an instant t_s (t_old < t_s <= t_new, before a state event located
+  in that step) the block is loaded at (t_s, X(t_s)) from that step's interpolant (RODAS4's cubic
+  Hermite on the step's end values and slopes, scipy's collocation polynomial for Radau/BDF) and
+  the component takes ``do_step(t_prev, t_s + delta - t_prev)`` with the inputs gathered there.
+  Nothing else sees the block at t_s, so no other component's input changes.  Accuracy: the
+  Hermite interpolant's error on a step of size h is O(h^4 y^(4)) and is not error controlled,
+  unlike a step end; the inputs read are the cell's position and shape, a slow mode (tests:
+  the interpolated inputs against an exact solution).  Off (the instants are events, as in every
+  other master) with co-simulation parts (a rollback would redo a read), with CVODES (one call
+  per interval, no per-step interpolant) and with ``sample_reads=False``.
 * **co-simulation only** (FMUs, the full FSI cell, components with an exact ``do_step`` but
   no continuous form, and continuous ones named in ``co_simulate``): stepped at communication points t_k = k * step (and at events), after
   the block, with inputs interpolated linearly between the block's t_k and t_k+1 values
@@ -210,7 +223,7 @@ class HybridMaster(Master):
     def __init__(self, system, step, extrapolation=0, tolerance=1e-4, method="Radau", max_steps=10_000_000,
                  safety=0.1, event_delta=1e-9, event_tol=1e-12, min_step=1e-12, atol=None, compiled=True,
                  jit=False, co_simulate=(), event_grid=4, compiled_step=True, compiled_loop=True,
-                 block_events=True):
+                 block_events=True, sample_reads=True):
         if method not in SOLVERS:
             raise ValueError(f"hybrid method must be one of {sorted(SOLVERS)}, got {method!r}")
         cont, disc, cosim = classify(system, tuple(co_simulate or ()))
@@ -260,6 +273,14 @@ class HybridMaster(Master):
         self._scheduled = [c for c in self.block.comps
                            if type(c).next_event_time is not Component.next_event_time or c.sample_period]
         self._asked = [n for n in disc + cosim if comps[n]._feedthrough]
+        # tabled components whose sample instants only read their inputs: stepped there from the
+        # solver's interpolant without an event (module docstring, sample reads)
+        self._readers = [n for n in self._tabled if comps[n].reads_at_samples and comps[n].sample_period] \
+            if sample_reads and not cosim and method != "CVODES" else []
+        # the event schedule of each component outside the block (a reader's: without its samples)
+        self._schedule = {n: comps[n].output_event_time if n in self._readers else comps[n].next_event_time
+                          for n in disc + cosim}
+        self.sample_reads = 0
         self._rtol = self.safety * self.tolerance * (RODAS_SAFETY if self.solver_class is Rodas else 1.0)
         # the block's events in C between the events of the components outside it (compiled_events)
         self._plan = ce.plan(self) if block_events else None
@@ -277,10 +298,14 @@ class HybridMaster(Master):
         self._h_comm = self.h
         self._last_inputs = {}
         self._next = {}
+        self._reads = {}
         self._bound_at = None
         self.block.latch(t0, every=True)
         self.block.load(t0, self._X)
         self._events(t0)
+        comps = self.system.components
+        self._reads = {n: comps[n].next_sample_time(comps[n].t) for n in self._readers}
+        self._next_read = min(self._reads.values(), default=math.inf)
         self._settle(t0)
 
     # ---- the solver ----------------------------------------------------------------------------
@@ -361,8 +386,9 @@ class HybridMaster(Master):
         on its Hermite interpolant as after a single step (``_root``)."""
         s = self._solver
         t_old = s.t
+        cap = 1 if self._next_read <= s.t_bound else min(self.max_steps - self.solver_steps + 1, 2 ** 31 - 1)
         try:
-            steps, changed = s.run(self._z, min(self.max_steps - self.solver_steps + 1, 2 ** 31 - 1))
+            steps, changed = s.run(self._z, cap)
         except RuntimeError as exc:
             raise ComponentError(self.block.names[0], f"hybrid solver failed after t = {t_old:.6g} s: {exc}") from None
         self.solver_steps += steps
@@ -431,12 +457,14 @@ class HybridMaster(Master):
                 break
             if self._loop_in_c:
                 self._run_solver()
-                continue
-            a = s.t
-            self._step_solver(a)
-            self._pending = self._root(a, s.t)
-            if self._pending is None:
-                self._z = self._z_next
+            else:
+                a = s.t
+                self._step_solver(a)
+                self._pending = self._root(a, s.t)
+                if self._pending is None:
+                    self._z = self._z_next
+            if self._next_read <= s.t:
+                self._read_samples(s.t if self._pending is None else self._pending[0], s.dense_output())
         self._X = s.y.copy()
         self.block.load(s.t, self._X, outside=False)   # held over the interval: as the solver saw them
         self._z_t = s.t
@@ -480,8 +508,7 @@ class HybridMaster(Master):
         if name in table:
             te = table[name]
         else:
-            comp = self.system.components[name]
-            te = comp.next_event_time(comp.t)
+            te = self._schedule[name](self.system.components[name].t)
         return te is not None and te <= t + 1e-12 * max(1.0, abs(t))
 
     def _events(self, t):
@@ -499,9 +526,31 @@ class HybridMaster(Master):
                 continue
             self._last_inputs[name] = u
             comp.set_input_vector(u)
-            start = min(comp.t, t)
+            start = min(comp.t, t) if name not in self._reads else comp.t   # a read at t stepped it to t + delta
             self.step_component(name, start, t + self.event_delta - start)
             self.samples[name] += 1
+
+    def _read_samples(self, t_end, dense):
+        """Every reader's sample instants t_s <= ``t_end`` (the end of the solver step whose
+        interpolant is ``dense``, or a state event inside it): the block loaded at (t_s, dense(t_s))
+        and the reader stepped there (``_read_at``).  Leaves the block loaded at the last t_s: the
+        caller loads it at the step's end before anything else reads it."""
+        reads, block = self._reads, self.block
+        for name in self._readers:
+            while reads[name] <= t_end:
+                ts = reads[name]
+                block.load(ts, dense(ts), outside=False)
+                self._read_at(name, ts)
+        self._next_read = min(reads.values())
+
+    def _read_at(self, name, ts):
+        """Reader ``name`` stepped to its sample instant ``ts`` with the inputs from the block as
+        loaded there (module docstring, sample reads); its next instant into ``_reads``."""
+        comp = self.system.components[name]
+        comp.set_input_vector(self.system.gather_inputs(name))
+        self.step_component(name, comp.t, ts + self.event_delta - comp.t)
+        self.sample_reads += 1
+        self._reads[name] = comp.next_sample_time(ts + self.event_delta)
 
     def _refresh(self):
         """Feedthrough outputs outside the block, in dependency order (the block's own are
@@ -589,8 +638,7 @@ class HybridMaster(Master):
         for name in self._tabled:
             te = table.get(name, t)
             if te is not None and te <= t:
-                comp = comps[name]
-                te = table[name] = comp.next_event_time(max(comp.t, t))
+                te = table[name] = self._schedule[name](max(comps[name].t, t))
             if te is not None:
                 times.append(te)
         return times
@@ -602,7 +650,7 @@ class HybridMaster(Master):
         the next step, which ends at an outside event, and Python finishes it, ``PYTHON``: Python
         takes the next step, with a state event inside it or one the C loop did not take)."""
         plan, s, block = self._plan, self._rodas, self.block
-        ev = plan.ev(self._table(t))
+        ev = plan.ev(self._table(t), [self._reads[n] for n in self._readers])
         if ev is None or math.isnan(sum(self._outside)):   # NaN (or inf - inf): Python's settle restarts at every step
             if self._deferred is not None:
                 self._settle_in_python(t, on_step)
@@ -616,12 +664,17 @@ class HybridMaster(Master):
         ev[ce.EV_RESTART], ev[ce.EV_LAST_H], ev[ce.EV_RTOL] = restart, self._last_h, self._rtol
         ev[ce.EV_ATOL] = np.nan if self.atol is None else self.atol
         ev[ce.EV_MAX_STEPS], ev[ce.EV_SOLVER_STEPS], ev[ce.EV_RESTARTS] = self.max_steps, self.solver_steps, 0
-        code = s.run_events(ev, self._scale, plan.rows, self._z, self._X if restart else None)
+        code = s.run_events(ev, self._scale, plan.rows, self._z, self._X if restart else None, plan.reads)
         self.solver_steps = int(ev[ce.EV_SOLVER_STEPS])
         self.restarts += int(ev[ce.EV_RESTARTS])
         self._last_h = float(ev[ce.EV_LAST_H])
         self._solver = None if ev[ce.EV_RESTART] else s
         rows, n = plan.rows, int(ev[ce.EV_ROWS])
+        if code == 3:         # located in Python as after ``_run_solver`` (the reads in that step need it)
+            self._locate_in_call()
+        n_read = int(ev[ce.EV_READS])
+        if n_read or (code == 3 and self._next_read <= s.t):
+            self._reads_of_call(n_read, code == 3, n)
         if n:
             self.block_event_steps += n - settle
             self.settles_in_c += settle
@@ -649,17 +702,38 @@ class HybridMaster(Master):
                                     "the compiled block failed to evaluate"))
         if code == 4:
             raise ComponentError(block.names[0], f"hybrid master exceeded max_steps = {self.max_steps} at t = {s.t:.6g} s")
-        if code == 3:         # located in Python as after ``_run_solver``
-            self._dense = s.dense_output()
-            self._z = s.z_old.copy()
-            self._pending = self._root(s.t_old, s.t)
-            if self._pending is None:
-                self._z = self._z_next
-        elif block.has_indicators:
+        if code != 3 and block.has_indicators:
             self._z = s.z.copy()
         if code == 0:
             return float(ev[ce.EV_TM]), ce.INTEGRATED
         return float(ev[ce.EV_TM]), ce.TAKEN if code == 5 and n else ce.PYTHON
+
+    def _reads_of_call(self, n_read, sign_change, n_rows):
+        """The sample reads of a call of the C loop: its rows (the block loaded at each (t_s, X, P)),
+        then, after a sign change, the reads in that step up to the located root (``_pending``); the
+        block reloaded at the master time when no row of the call follows."""
+        plan, s, compiled = self._plan, self._rodas, self.block.compiled
+        p, cut = compiled._p, 2 + self.block.n
+        p_end = p.copy()
+        for row in plan.reads[:n_read]:
+            p[:] = row[cut:]
+            compiled.load_states(row[1], row[2:cut])
+            self._read_at(self._readers[int(row[0])], row[1])
+        p[:] = p_end
+        self._next_read = min(self._reads.values())
+        if sign_change and self._next_read <= s.t:
+            self._read_samples(s.t if self._pending is None else self._pending[0], self._dense)
+        if not n_rows:
+            self.block.load(float(self._plan._ev[ce.EV_TM]), self._X, outside=False)
+
+    def _locate_in_call(self):
+        """After the C loop stopped at a sign change: the root on the step's interpolant."""
+        s = self._rodas
+        self._dense = s.dense_output()
+        self._z = s.z_old.copy()
+        self._pending = self._root(s.t_old, s.t)
+        if self._pending is None:
+            self._z = self._z_next
 
     def propose(self, t, t_end):
         """The step to the next event: ``step``, a DAC latch, a block time event (``_bound``),
@@ -669,12 +743,11 @@ class HybridMaster(Master):
         te = self._bound(t) if self.block.comps else np.inf
         if te < t + h:
             h = te - t
-        comps, table = self.system.components, self._next
+        comps, table, schedule = self.system.components, self._next, self._schedule
         for name in self._tabled:
             te = table.get(name, t)
             if te is not None and te <= t:
-                comp = comps[name]
-                te = table[name] = comp.next_event_time(max(comp.t, t))
+                te = table[name] = schedule[name](max(comps[name].t, t))
             if te is not None and t < te < t + h:
                 h = te - t
         for name in self._asked:
@@ -731,5 +804,5 @@ class HybridMaster(Master):
                 "solver_steps": self.solver_steps, "restarts": self.restarts, "nfev": self.block.nfev,
                 "cvodes_intervals": self.cvodes_intervals, "redone_intervals": self.redone_intervals,
                 "njev": self.block.njev, "block_event_steps": self.block_event_steps,
-                "settles_in_c": self.settles_in_c,
+                "settles_in_c": self.settles_in_c, "sample_reads": self.sample_reads,
                 "samples": dict(self.samples)}
