@@ -57,6 +57,7 @@ class MasterSpec(_Strict):
     jit: bool | None = None
     compiled_step: bool | None = None
     block_events: bool | None = None      # hybrid: the block's own events in the compiled loop (compiled_events)
+    sample_reads: bool | None = None      # hybrid: sample instants that only read inputs, from the interpolant
     co_simulate: list[str] | None = None
     event_grid: int | None = Field(None, ge=1, le=1000)
 
@@ -67,8 +68,8 @@ class MasterSpec(_Strict):
 
     def master_options(self) -> dict:
         return {k: getattr(self, k) for k in ("tolerance", "atol", "min_step", "max_step", "base", "control",
-                                              "rates", "method", "rtol", "compiled", "jit", "compiled_step", "block_events", "co_simulate",
-                                              "event_grid") if getattr(self, k) is not None}
+                                              "rates", "method", "rtol", "compiled", "jit", "compiled_step", "block_events", "sample_reads",
+                                              "co_simulate", "event_grid") if getattr(self, k) is not None}
 
 
 class ComponentSpec(_Strict):

@@ -227,3 +227,26 @@ def test_more_block_events_than_one_call_holds_continue_in_the_next_call():
     (fast, rows_c), (_slow, rows_py) = runs
     assert fast.block_event_steps > fast._plan.capacity + 20
     np.testing.assert_array_equal(rows_c, rows_py)
+
+
+@pytest.mark.parametrize("block_events", [True, False])
+def test_a_command_written_just_after_a_hold_instant_waits_for_the_next_one(block_events):
+    """The DAC latch's tolerance, 1e-9 T (``ContinuousBlock.latch``): a command written 0.5 ns
+    (5e-7 T, T = 1 ms) after the hold instant 0.1 s is taken at the next one, 0.101 s, not at once:
+    the lag's drive is 0 until then, so its state stays exactly 0, and it follows the exact
+    1 - exp(-(t - 0.101) / tau) after.  With a tolerance of 1e-6 T the command was latched at
+    0.1 s + 0.5 ns and the lag rose to 0.36 by 0.101 s."""
+    src = Schedule("src")
+    src.times, src.values = np.array([0.0, 0.1 + 5e-10]), np.array([[0.0, 0.0], [0.0, 1.0]])
+    lag = HeldLag("lag")
+    system = System({"src": src, "lag": lag}, [Connection("src.b", "lag.u")])
+    m = MASTERS["hybrid"](system, 0.02, tolerance=1e-6, method="Rodas", block_events=block_events)
+    rows = []
+    m.run(0.103, on_step=lambda t: rows.append((t, lag.x[0])))
+    rows = np.array(rows)
+    assert np.any(np.abs(rows[:, 0] - (0.1 + 5e-10)) < 1e-15)      # the command's event was a master step
+    before = rows[rows[:, 0] <= 0.101 - 1e-12]
+    assert len(before) > 3 and np.all(before[:, 1] == 0.0)
+    after = rows[rows[:, 0] >= 0.1025]
+    expected = 1 - np.exp(-(after[:, 0] - 0.101) / lag.tau)
+    np.testing.assert_allclose(after[:, 1], expected, rtol=1e-4)

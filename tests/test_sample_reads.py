@@ -197,3 +197,28 @@ def test_the_compiled_event_loop_reads_the_bits_of_the_python_loop():
     assert len(seens[0]) == 14
     np.testing.assert_array_equal(seens[0], seens[1])
     np.testing.assert_array_equal(rows[0], rows[1])
+
+
+def test_the_camera_schedules_keep_their_answer_until_the_camera_is_stepped():
+    """The contract ``HybridMaster._due`` and its event table rely on (``Component.next_event_time``):
+    from any t' between the instant t it was asked at and its answer t_e, a schedule gives t_e again
+    until the component is stepped.  Checked for the camera's events (midpoints and deliveries) and
+    its deliveries alone (``output_event_time``), at every master step of a run, at 50 random t' each."""
+    cam = RecordingCamera("camera", camera="bench_60fps", fidelity="ideal", seed=3)
+    system = System({"orbit": Orbit("orbit"), "camera": cam}, [Connection("orbit.x", "camera.x")])
+    m = MASTERS["hybrid"](system, 1.0, tolerance=1e-6, method="Rodas")
+    rng = np.random.default_rng(0)
+    checked = []
+
+    def check(t):
+        for schedule in (cam.next_event_time, cam.output_event_time):
+            start = max(cam.t, t)
+            te = schedule(start)
+            assert te > start
+            for s in rng.uniform(start, te, 50):
+                assert schedule(s) == te
+            checked.append(te)
+    m.run(0.3, on_step=check)
+    assert len(checked) == 2 * (m.stats.steps + 1)
+    deliveries = np.unique([t for t in checked if abs(t * 60 - round(t * 60)) < 1e-9])
+    assert len(deliveries) >= 18
