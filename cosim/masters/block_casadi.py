@@ -198,14 +198,19 @@ class CompiledBlock:
         self._x[:] = X
         return self._Ft()[0].ravel().copy()
 
-    def load_states(self, t: float, X: np.ndarray) -> None:
-        """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they
-        are bound unless a rollback's ``set_state`` replaced them): the rows of the compiled event
-        loop, a run without rollback (``HybridMaster._block_events`` loads the last one in full)."""
+    def load_outputs(self, t: float, X: np.ndarray) -> None:
+        """Every block output and input at (t, X) into the bound ``y`` and ``u`` (needs ``bind``),
+        the components' states and times left as they were: what is only checked, recorded or
+        read by a component outside the block (the compiled event loop's rows, sample reads)."""
         self._t[0] = t
         self._x[:] = X
         if self._kernel.outputs(*self._load_args):
             raise FloatingPointError("the compiled block failed to evaluate")
+
+    def load_states(self, t: float, X: np.ndarray) -> None:
+        """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they
+        are bound unless a rollback's ``set_state`` replaced them)."""
+        self.load_outputs(t, X)
         Xc = X.copy()
         for comp, sl, _y, _u in self._views:
             comp.x, comp.t = Xc[sl], t

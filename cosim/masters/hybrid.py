@@ -682,12 +682,15 @@ class HybridMaster(Master):
             p = compiled._p
             for row in rows[:n - 1]:        # each step's outputs as ``advance`` leaves them, then the checks
                 p[:] = row[cut:]           # and the record as in ``advance`` and ``run``
-                compiled.load_states(row[1], row[2:cut])
+                compiled.load_outputs(row[1], row[2:cut])
                 self._step_done(row[0], on_step)
-            row = rows[n - 1]               # the last one in full (the block's load count, y and u bound)
+            row = rows[n - 1]
             p[:] = row[cut:]
             self._X = row[2:cut].copy()
-            block.load(row[1], self._X, outside=False)
+            if code == 0:       # Python finishes the next step and loads the block in full at its end
+                compiled.load_outputs(row[1], self._X)
+            else:               # in full (the states, the block's load count, y and u bound): Python steps next
+                block.load(row[1], self._X, outside=False)
             self._step_done(row[0], on_step)
             latched = block.latched
             changed = False
@@ -717,7 +720,7 @@ class HybridMaster(Master):
         p_end = p.copy()
         for row in plan.reads[:n_read]:
             p[:] = row[cut:]
-            compiled.load_states(row[1], row[2:cut])
+            compiled.load_outputs(row[1], row[2:cut])
             self._read_at(self._readers[int(row[0])], row[1])
         p[:] = p_end
         self._next_read = min(self._reads.values())
