@@ -200,8 +200,8 @@ class CompiledBlock:
 
     def load_outputs(self, t: float, X: np.ndarray) -> None:
         """Every block output and input at (t, X) into the bound ``y`` and ``u`` (needs ``bind``),
-        the components' states and times left as they were: what is only checked, recorded or
-        read by a component outside the block (the compiled event loop's rows, sample reads)."""
+        the components' states and times left as they were: for a component outside the block
+        that reads the outputs between master steps (``HybridMaster``'s sample reads)."""
         self._t[0] = t
         self._x[:] = X
         if self._kernel.outputs(*self._load_args):

@@ -680,17 +680,14 @@ class HybridMaster(Master):
             self.settles_in_c += settle
             compiled, cut = block.compiled, 2 + block.n
             p = compiled._p
-            for row in rows[:n - 1]:        # each step's outputs as ``advance`` leaves them, then the checks
-                p[:] = row[cut:]           # and the record as in ``advance`` and ``run``
-                compiled.load_outputs(row[1], row[2:cut])
+            for row in rows[:n - 1]:        # each step's states and outputs as ``advance`` leaves them (``on_step``
+                p[:] = row[cut:]           # may read either), then the checks and the record as in ``advance``
+                compiled.load_states(row[1], row[2:cut])
                 self._step_done(row[0], on_step)
-            row = rows[n - 1]
+            row = rows[n - 1]               # the last one in full (the block's load count, y and u bound)
             p[:] = row[cut:]
             self._X = row[2:cut].copy()
-            if code == 0:       # Python finishes the next step and loads the block in full at its end
-                compiled.load_outputs(row[1], self._X)
-            else:               # in full (the states, the block's load count, y and u bound): Python steps next
-                block.load(row[1], self._X, outside=False)
+            block.load(row[1], self._X, outside=False)
             self._step_done(row[0], on_step)
             latched = block.latched
             changed = False
