@@ -41,6 +41,16 @@ run's end (Python finishes that step as before), at a state event, after ``capac
 buffer of rows) and on a failure.  Each step it took leaves a row (t, t_load, X, P): the master
 loads the block there, runs the finite and oscillation checks and records it, so the recorded
 series and the checks are those of the Python loop.
+
+Sample reads (``HybridMaster`` module docstring): while a reader's sample instant t_s (a camera's
+exposure midpoint) lies before the master step's end, the loop calls ``rodas_run`` one solver step at
+a time (the same steps: its state is carried in y, f, z and io between calls) and after each step
+that covers t_s writes a read row (reader, t_s, X(t_s), P), X(t_s) the step's cubic Hermite in the
+operations of ``rodas.HermiteDense``, and the reader's next instant as
+``Component.next_sample_time(t_s + delta)`` computes it; a step with an indicator sign change is
+read by Python after the root is located.  Python steps each reader at its rows' instants, so the
+reads equal the Python loop's to the bit.  A master step that could hold more reads than the
+buffer has room for is left to Python.
 """
 from __future__ import annotations
 
