@@ -222,3 +222,16 @@ def test_the_camera_schedules_keep_their_answer_until_the_camera_is_stepped():
     assert len(checked) == 2 * (m.stats.steps + 1)
     deliveries = np.unique([t for t in checked if abs(t * 60 - round(t * 60)) < 1e-9])
     assert len(deliveries) >= 18
+
+
+@pytest.mark.parametrize("options", [{"co_simulate": ("orbit",)}, {"method": "CVODES"}])
+def test_without_an_interpolant_of_the_inputs_the_midpoints_stay_events(options):
+    """With the orbit co-simulated (stepped at communication points, a rollback could redo a read)
+    or with CVODES (one call per interval, no per-step interpolant) there is nothing to read the
+    inputs from: the camera's midpoints are master events as in the other masters, at the same
+    instants, and the inputs there are the orbit's to the tolerance."""
+    m, cam, read, _ = _orbit_run(duration=0.2, **options)
+    assert m._readers == [] and m.sample_reads == 0 and len(read) == 12
+    t_mid = read[:, 0]
+    np.testing.assert_allclose(t_mid, np.arange(12) / 60 + cam.exposure / 2, rtol=0, atol=1e-15)
+    assert np.max(np.abs(read[:, 1] - A * np.cos(W * t_mid))) < 10 * m.tolerance * A
