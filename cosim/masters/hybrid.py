@@ -103,10 +103,13 @@ transport and cell co-simulated at 2 ms, at a cell-trajectory error of 0.015 um 
 instead (the A/B against that, and CVODES).
 
 Every communication point and every event is the end of a solver step (the solver's bound
-moves to it): values handed to other components are the error-controlled step ends, never
-Radau's dense output between its collocation points, which is not error controlled (read
+moves to it): values handed to other components at events are the error-controlled step ends,
+never Radau's dense output between its collocation points, which is not error controlled (read
 there, the valve current's 0.1 ms transient after a command step came out interpolated over
-a ~0.1 s step, and the main job lost the cell before capture).  The solver restarts (a new
+a ~0.1 s step, and the main job lost the cell before capture).  The one exception is a sample
+read (above): it changes no other component's input, and the main job's camera reads the cell's
+position and shape, a slow mode, on steps that the DAC latches after every frame keep short
+(scenarios/results/bench/i14_s14a: equal to the event's values to 1e-12 m at tolerance 1e-6).  The solver restarts (a new
 solver object) only at a time event of a block component (a profile breakpoint is a
 discontinuity of F; its ``time_event`` may re-set states there) and where the block's outside inputs changed
 (RODAS4 restarts in place, ``Rodas.reset``; scipy's solvers are made anew).  State events (``event_indicators``) are located on
