@@ -108,8 +108,8 @@ never Radau's dense output between its collocation points, which is not error co
 there, the valve current's 0.1 ms transient after a command step came out interpolated over
 a ~0.1 s step, and the main job lost the cell before capture).  The one exception is a sample
 read (above): it changes no other component's input, and the main job's camera reads the cell's
-position and shape, a slow mode, on steps that the DAC latches after every frame keep short
-(scenarios/results/bench/i14_s14a: equal to the event's values to 1e-12 m at tolerance 1e-6).  The solver restarts (a new
+position and shape, a slow mode (scenarios/results/bench/i14_s14a: the cell path equal to the one
+with the midpoint as an event to 1e-12 m at tolerance 1e-6, ideal DACs).  The solver restarts (a new
 solver object) only at a time event of a block component (a profile breakpoint is a
 discontinuity of F; its ``time_event`` may re-set states there) and where the block's outside inputs changed
 (RODAS4 restarts in place, ``Rodas.reset``; scipy's solvers are made anew).  State events (``event_indicators``) are located on
