@@ -242,7 +242,9 @@ class Component(ABC):
 
     def next_sample_time(self, t: float) -> float | None:
         """The first sample instant k sample_period + sample_offset after ``t`` (to 1e-9 of a
-        period: an instant within that of t counts as passed); None without a sample period."""
+        period: an instant within that of t counts as passed); None without a sample period.  The
+        instants ``DiscreteComponent._do_step`` processes: not to be overridden (the hybrid master's
+        compiled loop computes a reader's next instant with these operations)."""
         if not self.sample_period:
             return None
         T, h = self.sample_period, self.sample_offset
