@@ -235,3 +235,18 @@ def test_without_an_interpolant_of_the_inputs_the_midpoints_stay_events(options)
     t_mid = read[:, 0]
     np.testing.assert_allclose(t_mid, np.arange(12) / 60 + cam.exposure / 2, rtol=0, atol=1e-15)
     assert np.max(np.abs(read[:, 1] - A * np.cos(W * t_mid))) < 10 * m.tolerance * A
+
+
+def test_a_reader_fed_by_discrete_components_alone_is_stepped_at_its_instants():
+    """No continuous states (no solver step to read from): the reader's instants stay master
+    events, and it reads the held set points of the schedule there."""
+    from tests.test_compiled_events import Schedule
+    src, reader = Schedule("src"), DelayedSampler("reader")
+    src.times, src.values = np.array([0.0, 0.05, 0.1]), np.array([[0.0, 1.0], [0.0, 2.0], [0.0, 3.0]])
+    m = MASTERS["hybrid"](System({"src": src, "reader": reader}, [Connection("src.b", "reader.c")]), 1.0,
+                          tolerance=1e-6, method="Rodas")
+    m.run(0.2)
+    seen = np.array(reader.seen)
+    assert m._readers == [] and len(seen) == 6
+    np.testing.assert_allclose(seen[:, 0], 0.011 + 0.037 * np.arange(6), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(seen[:, 3], [1.0, 1.0, 2.0, 3.0, 3.0, 3.0])

@@ -35,7 +35,8 @@ Three kinds of components (DESIGN 3):
   unlike a step end; the inputs read are the cell's position and shape, a slow mode (tests:
   the interpolated inputs against an exact solution).  Off (the instants are events, as in every
   other master) with co-simulation parts (a rollback would redo a read), with CVODES (one call
-  per interval, no per-step interpolant) and with ``sample_reads=False``.
+  per interval, no per-step interpolant), without continuous states (no solver steps) and with
+  ``sample_reads=False``.
 * **co-simulation only** (FMUs, the full FSI cell, components with an exact ``do_step`` but
   no continuous form, and continuous ones named in ``co_simulate``): stepped at communication points t_k = k * step (and at events), after
   the block, with inputs interpolated linearly between the block's t_k and t_k+1 values
@@ -279,7 +280,7 @@ class HybridMaster(Master):
         # tabled components whose sample instants only read their inputs: stepped there from the
         # solver's interpolant without an event (module docstring, sample reads)
         self._readers = [n for n in self._tabled if comps[n].reads_at_samples and comps[n].sample_period] \
-            if sample_reads and not cosim and method != "CVODES" else []
+            if sample_reads and not cosim and method != "CVODES" and self.block.n else []
         # the event schedule of each component outside the block (a reader's: without its samples)
         self._schedule = {n: comps[n].output_event_time if n in self._readers else comps[n].next_event_time
                           for n in disc + cosim}
