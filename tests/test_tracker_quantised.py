@@ -38,19 +38,19 @@ def test_one_frame_prediction_error_is_within_the_stated_bound(e):
 def test_a_grid_point_is_built_once_and_its_discretisation_reused():
     built = []
 
-    def x_model(e):
-        built.append(e)
-        return plain_x_model(e, 1e-12, 1e-11)
+    def x_models(es):
+        built.append(np.array(es))
+        return tuple(np.stack(M) for M in zip(*(plain_x_model(e, 1e-12, 1e-11) for e in es)))
 
-    tr = SaddleTracker(x_model=x_model)
-    tr.NODE_STEP = 1                                  # every grid point a node: built exactly
+    tr = SaddleTracker(x_models=x_models)
     T, e = 1 / 60, 20.0
     tr.step(0.0, True, 0.1e-6, 0.0, e)
     for k in range(1, 30):
         # an e estimate that wanders inside +-0.02 % of 20 1/s: one grid point (step 0.1 %)
         tr.step(k * T, True, 0.1e-6, 0.0, e * (1 + 2e-4 * math.sin(k)))
-    assert len(set(built)) == 1 and len(built) == 1
+    assert len(built) == 1 and len(tr._models) == 1     # one block, one grid point of it visited
     m = tr.kx.model                                   # every frame interval rounds to one key
     assert len(m.transition) == 1 and len(m.noise) == 1
-    tr.step(30 * T, True, 0.1e-6, 0.0, 1.01 * e)       # 1 % away: another grid point
-    assert len(built) == 2 and built[1] == pytest.approx(1.01 * e, rel=6e-4)
+    assert len(m.table[0]._steps) == 1 and len(m.table[0]._noises) == 1
+    tr.step(30 * T, True, 0.1e-6, 0.0, 1.05 * e)       # 5 % away: another block's grid point
+    assert len(built) == 2 and tr.kx.model.A[0, 0] == pytest.approx(1.05 * e, rel=6e-4)

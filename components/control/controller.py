@@ -288,7 +288,9 @@ class TrackerController(DiscreteComponent):
                              gate=p.gate, n_confirm=int(p.n_confirm), max_misses=int(p.max_misses),
                              sigma_lost=p.sigma_lost, fov_half_x=p.fov_half_x, fov_half_y=p.fov_half_y,
                              acquire_half_y=p.acquire_half_y, reacquire_y=bool(p.reacquire_y))
-        self.tracker = SaddleTracker(tcfg, x_model=self._x_model, x_init=self._x_init)
+        parts = [estimator_model(e, G, self.lags) for e, G in ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0))]
+        self._x_parts = tuple((M[0], M[1] - M[0], M[2] - M[1]) for M in zip(*parts))
+        self.tracker = SaddleTracker(tcfg, x_model=self._x_model, x_init=self._x_init, x_models=self._x_models)
         self.sup = Supervisor(SupervisorConfig(
             levels=levels, fill_time=p.fill_time, q_cell_inject=p.q_cell_inject,
             inject_time=p.inject_time, capture_radius=p.capture_radius, q_capture=q_capture,
@@ -359,14 +361,33 @@ class TrackerController(DiscreteComponent):
     def _x_model(self, e):
         A, B = estimator_model(e, self._gain(e), self.lags)
         n = A.shape[0]
+        Qc = np.zeros((n, n))
+        Qc[0, 0], Qc[n - 1, n - 1] = self._x_noise(e)
+        return A, B, Qc
+
+    def _x_noise(self, e) -> tuple[float, float]:
+        """(q_position, q_bias) of the x model at e: the robust law's q_bias where it is in
+        control, the lqg schedule's row where it has one, else the parameters."""
         q_bias, q_position = self.p.q_bias, self.p.q_position
         if self._robust_in_control(e):
             q_bias = self.p.robust_q_bias
         elif self.p.law in ("lqg", "scheduled") and self._lqg_schedule:
             _, q_bias, q_position = self._scheduled(e)
-        Qc = np.zeros((n, n))
-        Qc[0, 0] = q_position
-        Qc[n - 1, n - 1] = q_bias
+        return q_position, q_bias
+
+    def _x_models(self, es):
+        """:meth:`_x_model` stacked over the strain rates ``es`` (a block of the tracker's grid).
+        estimator_model is bilinear in (e, e G): its A and B are M_0 + e M_e + (e G) M_eG with the
+        parts taken from it at (e, G) = (0, 0), (1, 0), (1, 1) in setup (``_x_parts``); each entry
+        is one of the products e, -(e G), -e or a constant, so the sum is the same number."""
+        (A0, Ae, AeG), (B0, Be, BeG) = self._x_parts
+        e = np.asarray(es, float)
+        eG = e * np.array([self._gain(v) for v in es])
+        A = A0 + e[:, None, None] * Ae + eG[:, None, None] * AeG
+        B = B0 + e[:, None, None] * Be + eG[:, None, None] * BeG
+        n = A.shape[1]
+        Qc = np.zeros((len(e), n, n))
+        Qc[:, 0, 0], Qc[:, n - 1, n - 1] = np.array([self._x_noise(v) for v in es]).T
         return A, B, Qc
 
     def _robust_in_control(self, e) -> bool:

@@ -24,15 +24,16 @@ pumps' +-0.35 % and the chip model's parameters, components.control.strain_rate_
 over one frame it moves the predicted position by at most 5e-4 e T exp(e T) |x - xs| (1.1e-4 um
 at e T = 0.6 and 0.2 um from the stagnation point).
 
-Interpolated between nodes.  Only every ``NODE_STEP`` = 8th grid point (a node, 0.8 % apart in
-e) is discretised exactly; a grid point between two nodes takes their models' Phi, Gam and Qd
-interpolated linearly in ln e (:class:`InterpolatedModel`): the main job's e walks through ~350
-grid points, one new point every other frame.  The remainder is w (1 - w) / 2 h^2 |d^2 D /
-d(ln e)^2| (h = 8e-3) for D = Phi, Gam, Qd, ~1e-5 of D at e T = 1: the tests bound it by a tenth
-of what the quantisation itself moves D (half a grid step), over e = 0.5 .. 200 1/s.  An interval
-whose continuous model (A, B, Qc) is not linear in ln e at its midpoint to within that same half
-step (or 1e-4 of the matrix's largest entry) is built exactly point by point: a jump (the scheduled law's q_bias at its
-switch, a schedule's branch) or a sharp kink (a gain schedule's row) falls there.
+Tabulated in blocks.  Every grid point's models are exact (no interpolation in e).  They are
+discretised a block of ``BLOCK`` = 32 consecutive grid points (3.2 % of e) at a time, with the
+block's first visit: the x and y models are block-triangular (the saddle row on top of the lag
+chain and the offset, which do not depend on e), so Phi, Gam and Qd of all 32 points over an
+interval dt are the closed forms of :class:`ModelBlock` evaluated as stacked numpy arrays, once
+per block and dt (a frame's intervals take three values), and a grid point reads its rows
+(:class:`TabulatedModel`).  The main job's e walks through ~500 grid points in ~70 blocks; a block
+is built wherever e goes (any e > 0, no planned range to leave).  Until session 13 only every 8th
+grid point was exact and the points between were interpolated linearly in ln e (a remainder of
+~1e-5 of D at e T = 1), each exact point discretised on its own (issue 14, s14-c).
 
 Association and track management
 --------------------------------
@@ -69,7 +70,6 @@ The tracker does not fail: it reports (``lost``, ``reason``).
 from __future__ import annotations
 
 import cmath
-import functools
 import math
 from operator import mul
 from dataclasses import dataclass
@@ -221,73 +221,139 @@ class DiscreteModel:
         return [[q00] + q0] + [[qk] + row for qk, row in zip(q0, Q2)]
 
 
-class InterpolatedModel(DiscreteModel):
-    """The model at a grid point between two exact ones (``lo`` at ln e_lo, ``hi`` at ln e_hi,
-    ln e = (1 - w) ln e_lo + w ln e_hi), interpolated linearly in ln e: (A, B, Qc) = (1 - w) lo's
-    + w hi's, and its discretisations the same combination of the nodes', Phi = (1 - w) Phi_lo +
-    w Phi_hi, Gam and Qd alike (Qd stays symmetric and positive semi-definite: a convex
-    combination).  Used only where the continuous models are linear in ln e between the nodes
-    (SaddleTracker._interval); the error is then the interpolation remainder, w (1 - w) / 2
-    h^2 |d^2 Phi / d(ln e)^2| with h = ln(e_hi / e_lo) (module docstring)."""
+class TabulatedModel(DiscreteModel):
+    """The model at grid point ``i`` of a :class:`ModelBlock`: its continuous matrices are the
+    block's row i, its discretisations are read from the block's batched ones (computed for
+    the whole block at the first interval dt any of its points asks for)."""
 
-    def __init__(self, lo: DiscreteModel, hi: DiscreteModel, w: float):
-        # DiscreteModel's attributes, with A and Qc interpolated on first use (the filter needs
-        # only the discretisations, B's shape and ``driven``)
-        self.nodes = (lo, hi, w)
-        self.B = lo.B + w * (hi.B - lo.B)
-        self.driven = bool(self.B.any())
-        self.modal = None
-        self.block = None
-        self.transition: dict = {}
-        self.noise: dict = {}
-
-    @functools.cached_property
-    def A(self) -> np.ndarray:
-        lo, hi, w = self.nodes
-        return lo.A + w * (hi.A - lo.A)
-
-    @functools.cached_property
-    def Qc(self) -> np.ndarray:
-        lo, hi, w = self.nodes
-        return lo.Qc + w * (hi.Qc - lo.Qc)
+    def __init__(self, block: "ModelBlock", i: int):
+        super().__init__(block.A[i], block.B[i], block.Qc[i])
+        self.table = (block, i)
 
     def _transition_now(self, dt):
-        lo, hi, w = self.nodes
-        (P0, _, G0), (P1, _, G1) = lo._transition(dt), hi._transition(dt)
-        Gam = _lerp_rows(G0, G1, w)
-        return _lerp_rows(P0, P1, w), [row[0] for row in Gam], Gam
+        block, i = self.table
+        Phi, Gam = block.transition(dt)
+        G = Gam[i].tolist()
+        return Phi[i].tolist(), [row[0] for row in G], G
 
     def _noise_now(self, dt):
-        lo, hi, w = self.nodes
-        return _lerp_rows(lo._noise(dt), hi._noise(dt), w)
+        block, i = self.table
+        return block.noise(dt)[i].tolist()
 
 
-def _lerp_rows(a: list, b: list, w: float) -> list:
-    """(1 - w) a + w b of two matrices given as lists of rows of floats (as x + w (y - x))."""
-    return [[x + w * (y - x) for x, y in zip(ra, rb)] for ra, rb in zip(a, b)]
+class ModelBlock:
+    """The exact discretisations of N models of the block-triangular form
+    A = [[a, r'], [0, A2]], B = [[b_0'], [B2]] that share their tail (A2, B2) (the tracker's
+    axis models at N consecutive grid points of e: the saddle row varies with e, the lag chain
+    and the offset do not), batched over the N models (numpy arrays of shape (N, ...)).
+
+    The formulas are :meth:`DiscreteModel._block_transition` and ``_block_noise`` evaluated for
+    all N models at once: with the tail's eigenbasis A2 = V diag(l) V^-1 (once per tail,
+    :class:`_Tail`), per model s_j = r'V_j / (l_j - a), W = [[1, s'], [0, V]],
+    W^-1 = [[1, -s'V^-1], [0, V^-1]] and, over dt,
+
+        Phi_00 = exp(a dt),  Phi_0k = sum_j s_j (exp(l_j dt) - exp(a dt)) (V^-1)_jk,
+        Gam_0  = phi(a) b_0 + sum_j s_j (phi(l_j) - phi(a)) (V^-1 B2)_j,   phi(l) = expm1(l dt) / l,
+        Qd     = W [ (W^-1 Qc W^-H)_ij phi(l_i + conj l_j) ] W^H,
+
+    the lower rows being the tail's (Phi_2, Gam_2 shared, Qd_2 from each model's Qc).  Exact (the
+    same integrals as ``zoh`` and ``van_loan``) up to round-off times cond(W): ``build`` returns
+    None (the caller builds the models one by one, :class:`DiscreteModel`) when the models are
+    not of this form, do not share the tail, the tail is not diagonalisable, some l_j = a or
+    cond_1(W) exceeds ``DiscreteModel.MODAL_COND_MAX``.  Hand-written because numpy has no
+    batched structured matrix exponential; ``scipy.linalg.expm`` on the stacked augmented
+    matrices gives the same (the tests) at ~30x the cost."""
+
+    def __init__(self, A, B, Qc, tail: "_Tail", s):
+        self.A, self.B, self.Qc = A, B, Qc
+        self.a = A[:, 0, 0]
+        self.lam = np.array(tail.lam, complex)
+        self.V, self.Vi = np.array(tail.V, complex), np.array(tail.Vi, complex)
+        self.ViB = np.array(tail.ViB, complex)
+        self.tail, self.s = tail, s
+        self.Wi0 = np.concatenate([np.ones((len(s), 1), complex), -(s @ self.Vi)], axis=1)
+        self.Qm2 = self.Vi @ Qc[:, 1:, 1:] @ self.Vi.conj().T          # V^-1 Qc_2 V^-H per model
+        self._steps: dict = {}
+        self._noises: dict = {}
+
+    @classmethod
+    def build(cls, A, B, Qc):
+        """The block of the stacked models (A, B, Qc), or None (class docstring)."""
+        A, B, Qc = (np.asarray(M, float) for M in (A, B, Qc))
+        if A.shape[1] < 2 or A[:, 1:, 0].any() or (A[:, 1:, 1:] != A[:1, 1:, 1:]).any() \
+                or (B[:, 1:] != B[:1, 1:]).any():
+            return None
+        tail = _tail(A[0, 1:, 1:].tolist(), B[0, 1:].tolist())
+        if tail is False:
+            return None
+        lam, V, Vi = (np.array(m, complex) for m in (tail.lam, tail.V, tail.Vi))
+        a = A[:, 0, 0]
+        if (lam[None, :] == a[:, None]).any():
+            return None
+        s = (A[:, 0, 1:] @ V) / (lam[None, :] - a[:, None])
+        sVi = s @ Vi
+        cond = (np.maximum(1.0, (np.abs(s) + np.abs(V).sum(axis=0)).max(axis=1))
+                * np.maximum(1.0, (np.abs(sVi) + np.abs(Vi).sum(axis=0)).max(axis=1)))
+        if not (cond <= DiscreteModel.MODAL_COND_MAX).all():
+            return None
+        return cls(A, B, Qc, tail, s)
+
+    def models(self) -> list:
+        """The N models as :class:`TabulatedModel` s."""
+        return [TabulatedModel(self, i) for i in range(len(self.a))]
+
+    def transition(self, dt: float) -> tuple:
+        """(Phi, Gam) of every model over dt, shapes (N, n, n) and (N, n, p), cached on dt to 1e-12 s."""
+        key = round(dt, 12)
+        hit = self._steps.get(key)
+        if hit is None:
+            Phi2, Gam2, ex2, ph2 = self.tail.transition(dt)
+            ea, pa = np.exp(self.a * dt), _phi1_array(self.a.astype(complex), dt).real
+            N, n, p = self.B.shape
+            Phi = np.zeros((N, n, n))
+            Phi[:, 0, 0] = ea
+            Phi[:, 0, 1:] = ((self.s * (np.array(ex2) - ea[:, None])) @ self.Vi).real
+            Phi[:, 1:, 1:] = np.array(Phi2)
+            Gam = np.empty((N, n, p))
+            Gam[:, 0, :] = (pa[:, None] * self.B[:, 0, :] + (self.s * (np.array(ph2) - pa[:, None])) @ self.ViB).real
+            Gam[:, 1:, :] = np.array(Gam2)
+            hit = self._steps[key] = (Phi, Gam)
+        return hit
+
+    def noise(self, dt: float) -> np.ndarray:
+        """Qd of every model over dt, shape (N, n, n), cached on dt to 1e-12 s."""
+        key = round(dt, 12)
+        hit = self._noises.get(key)
+        if hit is None:
+            lam, V, Vi, s, Wi0 = self.lam, self.V, self.Vi, self.s, self.Wi0
+            a = self.a.astype(complex)
+            F2 = self.Qm2 * _phi1_array(lam[:, None] + lam.conj()[None, :], dt)[None]
+            Q2 = (V @ F2 @ V.conj().T).real
+            q = np.einsum("nk,nkl->nl", Wi0, self.Qc)                    # (W^-1 Qc)_0
+            m00 = np.einsum("nk,nk->n", q, Wi0.conj())
+            m0 = q[:, 1:] @ Vi.conj().T                                  # Qm_0j
+            F00 = m00 * _phi1_array(2.0 * a, dt)
+            F0 = m0 * _phi1_array(a[:, None] + lam.conj()[None, :], dt)
+            Fc = m0.conj() * _phi1_array(lam[None, :] + a[:, None], dt)
+            r0 = F00 + (s * Fc).sum(axis=1)
+            rt = F0 + np.einsum("nj,njp->np", s, F2)
+            N, n = len(a), self.A.shape[1]
+            Qd = np.empty((N, n, n))
+            Qd[:, 0, 0] = (r0 + (rt * s.conj()).sum(axis=1)).real
+            Qd[:, 0, 1:] = Qd[:, 1:, 0] = (rt @ V.conj().T).real
+            Qd[:, 1:, 1:] = 0.5 * (Q2 + Q2.transpose(0, 2, 1))
+            hit = self._noises[key] = Qd
+        return hit
 
 
-def _linear_between(M, M_lo, M_hi, w: float, tol: float, n_step: int) -> bool:
-    """Is M (the grid point's) within max(tol max|M|, |M_hi - M_lo| / (2 n_step)) of (1 - w) M_lo
-    + w M_hi elementwise?  The second bound is half a grid step of the nodes' mean slope: what
-    quantising e to the grid already moves M by, so interpolating at most doubles that; a jump
-    between the nodes (the scheduled law's switch of q_bias, a schedule's branch) fails it.
-
-    On Python floats, element by element: the operations of the numpy expression
-    |M_lo + w (M_hi - M_lo) - M| <= maximum(tol max|M|, |M_hi - M_lo| / (2 n_step)) in its order,
-    so the same answer (NaN and inf included), in 0.4x its time for a 3 x 3 matrix (numpy's
-    per-call cost dominated; six checks per node interval, issue 14)."""
-    m, lo, hi = (np.asarray(X, float).ravel().tolist() for X in (M, M_lo, M_hi))
-    scale = tol * max(map(abs, m))
-    half = 2 * n_step
-    for a, b, c in zip(lo, hi, m):
-        d = b - a
-        bound = abs(d) / half
-        if bound < scale:
-            bound = scale
-        if not abs(a + w * d - c) <= bound:
-            return False
-    return True
+def _phi1_array(z: np.ndarray, dt: float) -> np.ndarray:
+    """:func:`_phi1` elementwise on a complex array: expm1(z dt) / z, dt where z == 0."""
+    z = np.asarray(z, complex)
+    x, y = z.real * dt, z.imag * dt
+    num = np.where(y == 0.0, np.expm1(x) + 0j,
+                   (np.expm1(x) * np.cos(y) - 2.0 * np.sin(0.5 * y) ** 2) + 1j * (np.exp(x) * np.sin(y)))
+    zero = z == 0
+    return np.where(zero, dt + 0j, num / np.where(zero, 1.0, z))
 
 
 class _Tail:
@@ -591,6 +657,14 @@ def plain_y_model(e: float, q_position: float, q_ys: float):
     return A, np.zeros((2, 1)), np.diag([q_position, q_ys])
 
 
+def plain_y_models(es: np.ndarray, q_position: float, q_ys: float):
+    """:func:`plain_y_model` stacked over the strain rates ``es`` (shapes (N, 2, 2), (N, 2, 1), (N, 2, 2))."""
+    N = len(es)
+    A = np.zeros((N, 2, 2))
+    A[:, 0, 0], A[:, 0, 1] = -es, es
+    return A, np.zeros((N, 2, 1)), np.broadcast_to(np.diag([q_position, q_ys]), (N, 2, 2)).copy()
+
+
 @dataclass
 class TrackerConfig:
     sigma_meas: float = 0.3e-6        # centroid noise [m]
@@ -611,23 +685,26 @@ class SaddleTracker:
     """Associates centroid measurements across frames and filters them (see module doc).
 
     ``x_model(e) -> (A, B, Qc)`` and ``x_init(x_meas) -> (x0, P0)`` define the x-axis
-    filter (default: the plain saddle (x, xs)); the y axis is always (y, ys).
+    filter (default: the plain saddle (x, xs)); the y axis is always (y, ys).  ``x_models(es)
+    -> (A, B, Qc)`` stacked over an array of strain rates, if given, is the same model for a
+    block of grid points at once (default: ``x_model`` stacked point by point).
     """
 
     E_QUANTUM = 1e-3        # step of ln e of the models' grid (module docstring)
-    NODE_STEP = 8           # grid steps between exact models (interpolated in between)
-    LINEAR_TOL = 1e-4       # A, B, Qc this close to linear in ln e between the nodes, else exact (_linear_between)
+    BLOCK = 32              # grid points whose models are discretised together (ModelBlock)
     MAX_MODELS = 4096       # grid points kept before the store restarts (a factor 60 in e, point by point)
 
     def __init__(self, config: TrackerConfig | None = None,
-                 x_model: Callable | None = None, x_init: Callable | None = None):
+                 x_model: Callable | None = None, x_init: Callable | None = None,
+                 x_models: Callable | None = None):
         self.cfg = config or TrackerConfig()
         c = self.cfg
         self._x_model = x_model or (lambda e: plain_x_model(e, c.q_position, c.q_xs))
+        self._x_models = x_models or (lambda es: tuple(np.stack(M) for M in zip(*map(self._x_model, es))))
         self._x_init = x_init or (lambda xm: (np.array([xm, 0.0]),
                                               np.diag([c.sigma_meas ** 2, c.xs_sigma0 ** 2])))
-        self._models: dict = {}       # e_q -> (x model, y model)
-        self._intervals: dict = {}    # node index k0 -> (node k0's models, node k0 + NODE_STEP's) or None
+        self._models: dict = {}       # e_q -> (x model, y model), the grid points visited
+        self._blocks: dict = {}       # block index -> (x ModelBlock, y ModelBlock), None where not tabulated
         self.reset()
 
     def quantised(self, e: float) -> float:
@@ -637,40 +714,38 @@ class SaddleTracker:
     def forget_models(self) -> None:
         """Drop the cached axis models (their x model was built with a plant gain that changed)."""
         self._models.clear()
-        self._intervals.clear()
+        self._blocks.clear()
 
     def _models_at(self, e: float) -> tuple[DiscreteModel, DiscreteModel]:
-        """The (x, y) axis models at the grid point of e, built on the first visit: exact at the
-        nodes (every ``NODE_STEP``-th grid point) and in node intervals where the continuous
-        models are not linear in ln e, otherwise interpolated between the nodes (module docstring)."""
+        """The (x, y) axis models at the grid point of e, exact, built on the first visit: read
+        from the tables of its block of ``BLOCK`` grid points (:class:`ModelBlock`, built with
+        the block's first visit), one by one where a block's models are not of that form."""
         if not e > 0.0:
             return self._store(e, self._exact(*self._continuous(e)))
         k = round(math.log(e) / self.E_QUANTUM)
         e_q = math.exp(self.E_QUANTUM * k)
         hit = self._models.get(e_q)
         if hit is None:
-            k0 = k - k % self.NODE_STEP
-            nodes = self._interval(k0) if k != k0 else None
-            if nodes is None:
+            b, i = divmod(k, self.BLOCK)
+            blocks = self._blocks.get(b, False)
+            if blocks is False:
+                blocks = self._blocks[b] = self._block(b)
+            if blocks is None:
                 hit = self._exact(*self._continuous(e_q))
             else:
-                w = (k - k0) / self.NODE_STEP
-                hit = tuple(InterpolatedModel(a, b, w) for a, b in zip(*nodes))
+                hit = (TabulatedModel(blocks[0], i), TabulatedModel(blocks[1], i))
             self._store(e_q, hit)
         return hit
 
-    def _interval(self, k0: int):
-        """(the x and y models at node k0, at node k0 + NODE_STEP), or None when the continuous
-        models at the interval's midpoint are not within ``_linear_between`` of the nodes'
-        mean (a jump or a kink inside: the grid points there are built exactly)."""
-        if k0 not in self._intervals:
-            n = self.NODE_STEP
-            lo, hi = (self._models_at(math.exp(self.E_QUANTUM * j)) for j in (k0, k0 + n))
-            mid = self._continuous(math.exp(self.E_QUANTUM * (k0 + 0.5 * n)))
-            linear = all(_linear_between(M, getattr(a, name), getattr(b, name), 0.5, self.LINEAR_TOL, n)
-                         for xy, a, b in zip(mid, lo, hi) for M, name in zip(xy, ("A", "B", "Qc")))
-            self._intervals[k0] = (lo, hi) if linear else None
-        return self._intervals[k0]
+    def _block(self, b: int):
+        """(x ModelBlock, y ModelBlock) of the grid points b BLOCK .. (b + 1) BLOCK - 1, or None
+        when either axis's models are not of the tabulated form (ModelBlock.build)."""
+        Q = self.E_QUANTUM
+        es = np.array([math.exp(Q * k) for k in range(b * self.BLOCK, (b + 1) * self.BLOCK)])
+        c = self.cfg
+        x = ModelBlock.build(*self._x_models(es))
+        y = ModelBlock.build(*plain_y_models(es, c.q_position, c.q_xs)) if x is not None else None
+        return None if y is None else (x, y)
 
     def _continuous(self, e: float) -> tuple:
         """(A, B, Qc) of the x and the y axis at e."""
