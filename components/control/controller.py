@@ -108,6 +108,9 @@ from components.control.robust_law import RobustLaw
 from components.control.tuning import schedule_interpolator
 
 GAP_QUANTUM = 0.01          # log step of the gap G follows (G ~ h: 0.5 % of G at most)
+# The tuning file (41 kB of schedules) is parsed by libyaml's safe loader where PyYAML has it: the
+# same document as yaml.safe_load in ~0.1x its time (10 against 114 ms of the main job's set-up).
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
 # G = 20 um/V, tau_valve 2 ms, tau_hydraulic 5 ms, robust over plant gain x0.75..x1.33).
@@ -319,7 +322,7 @@ class TrackerController(DiscreteComponent):
             f = Path(__file__).resolve().parents[2] / path
         if not f.exists():
             raise ParameterError("tuning", path, "tuning file not found (run cosim tune-controller)")
-        data = yaml.safe_load(f.read_text())
+        data = yaml.load(f.read_text(), Loader=_SAFE_LOADER)
         ctrl = data.get("controller", data)
         if "pid_schedule" in ctrl:
             self._schedule = ctrl["pid_schedule"]
