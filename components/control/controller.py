@@ -100,7 +100,8 @@ from cosim.component import DiscreteComponent, ParameterError, SimulationTermina
 from cosim.variables import input, output, parameter
 
 from components.control.design_plant import (PlantDesign, actuator_equilibrium, actuator_states, actuator_stages,
-                                             estimator_model, gain_schedule, lqr_gain, lqr_gain_undelayed)
+                                             estimator_model, gain_schedule, lqr_gain)
+from components.control.predictor_gains import undelayed_gains
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
@@ -111,6 +112,7 @@ GAP_QUANTUM = 0.01          # log step of the gap G follows (G ~ h: 0.5 % of G a
 # The tuning file (41 kB of schedules) is parsed by libyaml's safe loader where PyYAML has it: the
 # same document as yaml.safe_load in ~0.1x its time (10 against 114 ms of the main job's set-up).
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+LQG_KEYS = 8                # 2 % keys of e whose predictor laws are designed together (_design_lqg_keys)
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
 # G = 20 um/V, tau_valve 2 ms, tau_hydraulic 5 ms, robust over plant gain x0.75..x1.33).
@@ -452,29 +454,44 @@ class TrackerController(DiscreteComponent):
         return hit
 
     def _lqg(self, e):
-        """(K_w [SI], u_ref, K_w's row as floats) of the predictor law at e (cached per 2 % of e)."""
-        from components.control.tuning import choose_lqg_weight
+        """(K_w [SI], u_ref, K_w's row as floats) of the predictor law at e (cached per 2 % of e,
+        designed a block of ``LQG_KEYS`` keys at a time: :meth:`_design_lqg_keys`)."""
         key = round(math.log(e) / 0.02)
         hit = self._lqg_cache.get(key)
         if hit is None:
-            p = self.p
-            e_key = math.exp(key * 0.02)            # design and weight at the key's e: path-independent
-            design = self._design(e_key, p.latency)
+            self._design_lqg_keys(key)
+            hit = self._lqg_cache[key]
+        return hit
+
+    def _design_lqg_keys(self, key: int) -> None:
+        """The predictor law at the ``LQG_KEYS`` keys of key's block (16 % of e), each designed at
+        its key's e (path-independent), their DAREs solved as one stack
+        (:func:`components.control.predictor_gains.undelayed_gains`); the key alone where the
+        weight is chosen per e (choose_lqg_weight: a search of its own per key)."""
+        from components.control.tuning import choose_lqg_weight
+        p = self.p
+        if p.lqg_u_ref > 0.0 or self._lqg_schedule:
+            b = key // LQG_KEYS
+            keys = range(b * LQG_KEYS, (b + 1) * LQG_KEYS)
+        else:
+            keys = [key]
+        designs, u_refs = [], []
+        for k in keys:
+            design = self._design(math.exp(k * 0.02), p.latency)
             u_ref = p.lqg_u_ref
             if u_ref <= 0.0 and self._lqg_schedule:
-                u_ref = self._scheduled(e_key)[0]
+                u_ref = self._scheduled(design.strain_rate)[0]
             elif u_ref <= 0.0:
                 u_ref = choose_lqg_weight(design, p.delta_max, x_ref=p.lqr_x_ref,
                                           gain_factors=(1.0 - p.gain_error, 1.0, 1.0 + p.gain_error))["u_ref"]
-            um = design.with_(plant_gain=design.plant_gain * 1e6)
-            K = lqr_gain_undelayed(um, x_weight=1.0 / (p.lqr_x_ref * 1e6) ** 2, u_weight=1.0 / u_ref ** 2)
-            K = K.copy()
-            K[0, 0] *= 1e6                     # per um -> per m (the lag states are in V)
-            hit = (K, u_ref, K[0].tolist())
-            if len(self._lqg_cache) > 400:
-                self._lqg_cache.clear()
-            self._lqg_cache[key] = hit
-        return hit
+            designs.append(design.with_(plant_gain=design.plant_gain * 1e6))       # in um
+            u_refs.append(u_ref)
+        K = undelayed_gains(designs, 1.0 / (p.lqr_x_ref * 1e6) ** 2, [1.0 / u ** 2 for u in u_refs])
+        K[:, 0, 0] *= 1e6                     # per um -> per m (the lag states are in V)
+        if len(self._lqg_cache) > 400:
+            self._lqg_cache.clear()
+        for k, K_k, u_ref in zip(keys, K, u_refs):
+            self._lqg_cache[k] = (K_k, u_ref, K_k[0].tolist())
 
     def _law(self, t, e):
         p, T = self.p, self.sample_period
