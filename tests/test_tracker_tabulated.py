@@ -70,7 +70,7 @@ def test_a_block_equals_expm_and_the_per_point_discretisation(lags, seed):
 
 
 def test_a_block_is_built_once_with_its_first_visit_and_holds_every_point_of_it():
-    """One call of the batched x model per block, the block's 32 strain rates passed at once;
+    """One call of the batched x model per block, the block's BLOCK strain rates passed at once;
     the points of a block share its ModelBlock; a point one block further builds a second one."""
     calls = []
     x_model = _x_model(actuator_stages(2e-3, 5e-3))

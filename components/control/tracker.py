@@ -25,13 +25,14 @@ over one frame it moves the predicted position by at most 5e-4 e T exp(e T) |x -
 at e T = 0.6 and 0.2 um from the stagnation point).
 
 Tabulated in blocks.  Every grid point's models are exact (no interpolation in e).  They are
-discretised a block of ``BLOCK`` = 32 consecutive grid points (3.2 % of e) at a time, with the
+discretised a block of ``BLOCK`` = 64 consecutive grid points (6.4 % of e) at a time, with the
 block's first visit: the x and y models are block-triangular (the saddle row on top of the lag
-chain and the offset, which do not depend on e), so Phi, Gam and Qd of all 32 points over an
+chain and the offset, which do not depend on e), so Phi, Gam and Qd of all 64 points over an
 interval dt are the closed forms of :class:`ModelBlock` evaluated as stacked numpy arrays, once
 per block and dt (a frame's intervals take three values), and a grid point reads its rows
-(:class:`TabulatedModel`).  The main job's e walks through ~500 grid points in ~70 blocks; a block
-is built wherever e goes (any e > 0, no planned range to leave).  Until session 13 only every 8th
+(:class:`TabulatedModel`).  A replay of the main job's recorded controller inputs visits 355 grid points
+in 14 blocks (rebuilt at the 4 changes of the gap G follows); a block is built wherever e goes (any
+e > 0: there is no planned range to leave).  Until session 13 only every 8th
 grid point was exact and the points between were interpolated linearly in ln e (a remainder of
 ~1e-5 of D at e T = 1), each exact point discretised on its own (issue 14, s14-c).
 
@@ -227,7 +228,13 @@ class TabulatedModel(DiscreteModel):
     the whole block at the first interval dt any of its points asks for)."""
 
     def __init__(self, block: "ModelBlock", i: int):
-        super().__init__(block.A[i], block.B[i], block.Qc[i])
+        # DiscreteModel's attributes, the matrices as views of the block's rows
+        self.A, self.B, self.Qc = block.A[i], block.B[i], block.Qc[i]
+        self.driven = block.driven[i]
+        self.modal = None
+        self.block = None
+        self.transition: dict = {}
+        self.noise: dict = {}
         self.table = (block, i)
 
     def _transition_now(self, dt):
@@ -266,6 +273,7 @@ class ModelBlock:
 
     def __init__(self, A, B, Qc, tail: "_Tail", s):
         self.A, self.B, self.Qc = A, B, Qc
+        self.driven = B.any(axis=(1, 2)).tolist()
         self.a = A[:, 0, 0]
         self.lam = np.array(tail.lam, complex)
         self.V, self.Vi = np.array(tail.V, complex), np.array(tail.Vi, complex)
@@ -691,7 +699,7 @@ class SaddleTracker:
     """
 
     E_QUANTUM = 1e-3        # step of ln e of the models' grid (module docstring)
-    BLOCK = 32              # grid points whose models are discretised together (ModelBlock)
+    BLOCK = 64              # grid points whose models are discretised together (ModelBlock)
     MAX_MODELS = 4096       # grid points kept before the store restarts (a factor 60 in e, point by point)
 
     def __init__(self, config: TrackerConfig | None = None,
