@@ -1,8 +1,9 @@
 """Two trees' controllers on the main job's recorded controller inputs (record.py of i14_s9c,
 open loop): per output, the largest difference over the frames (absolute, and relative to the
 output's largest magnitude), split at the frame where the robust law takes over (the robust
-recursion is not a stable open-loop filter, so a difference there grows: s13-b's README), and
-whether the outputs are bitwise equal.
+recursion is not a stable open-loop filter, so a difference there grows: s13-b's README), the
+first frame where a discrete output (phase, lost, tracking, saturated, level) differs and the
+largest differences before it, and whether the outputs are bitwise equal.
 
     python replay_diff.py RECORDING.pkl ROOT_A ROOT_B   # -> one JSON line
 """
@@ -34,8 +35,11 @@ def outputs(root):
 
 (a, rob, names), (b, _, _) = (outputs(r) for r in roots)
 first_robust = int(np.argmax(rob)) if rob.any() else len(rob)
+discrete = [names.index(k) for k in ("phase", "lost", "tracking", "saturated", "level")]
+flips = np.flatnonzero((a[:, discrete] != b[:, discrete]).any(axis=1))
+first_flip = int(flips[0]) if len(flips) else len(a)
 out = {"frames": len(a), "bitwise_equal": bool(np.array_equal(a.view(np.int64), b.view(np.int64))),
-       "first_robust_frame": first_robust, "outputs": {}}
+       "first_robust_frame": first_robust, "first_discrete_difference": first_flip, "outputs": {}}
 for j, name in enumerate(names):
     scale = float(np.abs(a[:, j]).max()) or 1.0
     d = np.abs(a[:, j] - b[:, j])
@@ -44,5 +48,6 @@ for j, name in enumerate(names):
                                 "max_abs_before_robust": float(d[:first_robust].max(initial=0.0)),
                                 "max_rel_before_robust": float(d[:first_robust].max(initial=0.0) / scale),
                                 "max_abs_robust": float(d[first_robust:].max(initial=0.0)),
+                                "max_abs_before_discrete_difference": float(d[:first_flip].max(initial=0.0)),
                                 "first_frame": int(np.argmax(d > 0))}
 print(json.dumps(out))
