@@ -536,7 +536,7 @@ class LinearKalman:
         """Switch to ``model``, keeping the discretisations it already holds."""
         self.model = model
 
-    # the model's continuous matrices (read from it: an interpolated model forms A, Qc on demand)
+    # the model's continuous matrices (read from it: a tabulated model's are rows of its block's)
     A = property(lambda self: self.model.A)
     B = property(lambda self: self.model.B)
     Qc = property(lambda self: self.model.Qc)
