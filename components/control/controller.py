@@ -100,7 +100,8 @@ from cosim.component import DiscreteComponent, ParameterError, SimulationTermina
 from cosim.variables import input, output, parameter
 
 from components.control.design_plant import (PlantDesign, actuator_equilibrium, actuator_states, actuator_stages,
-                                             estimator_model, gain_schedule, lqr_gain, lqr_gain_undelayed)
+                                             estimator_model, gain_schedule, lqr_gain)
+from components.control.predictor_gains import undelayed_gains
 from components.control.strain_rate_estimate import StrainRateEstimator, ValveChipStrainRateEstimator
 from components.control.supervisor import Phase, Supervisor, SupervisorConfig, parse_levels
 from components.control.tracker import LossReason, SaddleTracker, TrackerConfig
@@ -108,6 +109,10 @@ from components.control.robust_law import RobustLaw
 from components.control.tuning import schedule_interpolator
 
 GAP_QUANTUM = 0.01          # log step of the gap G follows (G ~ h: 0.5 % of G at most)
+# The tuning file (41 kB of schedules) is parsed by libyaml's safe loader where PyYAML has it: the
+# same document as yaml.safe_load in ~0.1x its time (10 against 114 ms of the main job's set-up).
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+LQG_KEYS = 8                # 2 % keys of e whose predictor laws are designed together (_design_lqg_keys)
 
 # Gains from `cosim tune-controller` on the default PlantDesign (60 fps, 1 frame latency,
 # G = 20 um/V, tau_valve 2 ms, tau_hydraulic 5 ms, robust over plant gain x0.75..x1.33).
@@ -288,7 +293,9 @@ class TrackerController(DiscreteComponent):
                              gate=p.gate, n_confirm=int(p.n_confirm), max_misses=int(p.max_misses),
                              sigma_lost=p.sigma_lost, fov_half_x=p.fov_half_x, fov_half_y=p.fov_half_y,
                              acquire_half_y=p.acquire_half_y, reacquire_y=bool(p.reacquire_y))
-        self.tracker = SaddleTracker(tcfg, x_model=self._x_model, x_init=self._x_init)
+        parts = [estimator_model(e, G, self.lags) for e, G in ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0))]
+        self._x_parts = tuple((M[0], M[1] - M[0], M[2] - M[1]) for M in zip(*parts))
+        self.tracker = SaddleTracker(tcfg, x_model=self._x_model, x_init=self._x_init, x_models=self._x_models)
         self.sup = Supervisor(SupervisorConfig(
             levels=levels, fill_time=p.fill_time, q_cell_inject=p.q_cell_inject,
             inject_time=p.inject_time, capture_radius=p.capture_radius, q_capture=q_capture,
@@ -317,7 +324,7 @@ class TrackerController(DiscreteComponent):
             f = Path(__file__).resolve().parents[2] / path
         if not f.exists():
             raise ParameterError("tuning", path, "tuning file not found (run cosim tune-controller)")
-        data = yaml.safe_load(f.read_text())
+        data = yaml.load(f.read_text(), Loader=_SAFE_LOADER)
         ctrl = data.get("controller", data)
         if "pid_schedule" in ctrl:
             self._schedule = ctrl["pid_schedule"]
@@ -359,14 +366,33 @@ class TrackerController(DiscreteComponent):
     def _x_model(self, e):
         A, B = estimator_model(e, self._gain(e), self.lags)
         n = A.shape[0]
+        Qc = np.zeros((n, n))
+        Qc[0, 0], Qc[n - 1, n - 1] = self._x_noise(e)
+        return A, B, Qc
+
+    def _x_noise(self, e) -> tuple[float, float]:
+        """(q_position, q_bias) of the x model at e: the robust law's q_bias where it is in
+        control, the lqg schedule's row where it has one, else the parameters."""
         q_bias, q_position = self.p.q_bias, self.p.q_position
         if self._robust_in_control(e):
             q_bias = self.p.robust_q_bias
         elif self.p.law in ("lqg", "scheduled") and self._lqg_schedule:
             _, q_bias, q_position = self._scheduled(e)
-        Qc = np.zeros((n, n))
-        Qc[0, 0] = q_position
-        Qc[n - 1, n - 1] = q_bias
+        return q_position, q_bias
+
+    def _x_models(self, es):
+        """:meth:`_x_model` stacked over the strain rates ``es`` (a block of the tracker's grid).
+        estimator_model is bilinear in (e, e G): its A and B are M_0 + e M_e + (e G) M_eG with the
+        parts taken from it at (e, G) = (0, 0), (1, 0), (1, 1) in setup (``_x_parts``); each entry
+        is one of the products e, -(e G), -e or a constant, so the sum is the same number."""
+        (A0, Ae, AeG), (B0, Be, BeG) = self._x_parts
+        e = np.asarray(es, float)
+        eG = e * np.array([self._gain(v) for v in es])
+        A = A0 + e[:, None, None] * Ae + eG[:, None, None] * AeG
+        B = B0 + e[:, None, None] * Be + eG[:, None, None] * BeG
+        n = A.shape[1]
+        Qc = np.zeros((len(e), n, n))
+        Qc[:, 0, 0], Qc[:, n - 1, n - 1] = np.array([self._x_noise(v) for v in es]).T
         return A, B, Qc
 
     def _robust_in_control(self, e) -> bool:
@@ -428,29 +454,44 @@ class TrackerController(DiscreteComponent):
         return hit
 
     def _lqg(self, e):
-        """(K_w [SI], u_ref, K_w's row as floats) of the predictor law at e (cached per 2 % of e)."""
-        from components.control.tuning import choose_lqg_weight
+        """(K_w [SI], u_ref, K_w's row as floats) of the predictor law at e (cached per 2 % of e,
+        designed a block of ``LQG_KEYS`` keys at a time: :meth:`_design_lqg_keys`)."""
         key = round(math.log(e) / 0.02)
         hit = self._lqg_cache.get(key)
         if hit is None:
-            p = self.p
-            e_key = math.exp(key * 0.02)            # design and weight at the key's e: path-independent
-            design = self._design(e_key, p.latency)
+            self._design_lqg_keys(key)
+            hit = self._lqg_cache[key]
+        return hit
+
+    def _design_lqg_keys(self, key: int) -> None:
+        """The predictor law at the ``LQG_KEYS`` keys of key's block (16 % of e), each designed at
+        its key's e (path-independent), their DAREs solved as one stack
+        (:func:`components.control.predictor_gains.undelayed_gains`); the key alone where the
+        weight is chosen per e (choose_lqg_weight: a search of its own per key)."""
+        from components.control.tuning import choose_lqg_weight
+        p = self.p
+        if p.lqg_u_ref > 0.0 or self._lqg_schedule:
+            b = key // LQG_KEYS
+            keys = range(b * LQG_KEYS, (b + 1) * LQG_KEYS)
+        else:
+            keys = [key]
+        designs, u_refs = [], []
+        for k in keys:
+            design = self._design(math.exp(k * 0.02), p.latency)
             u_ref = p.lqg_u_ref
             if u_ref <= 0.0 and self._lqg_schedule:
-                u_ref = self._scheduled(e_key)[0]
+                u_ref = self._scheduled(design.strain_rate)[0]
             elif u_ref <= 0.0:
                 u_ref = choose_lqg_weight(design, p.delta_max, x_ref=p.lqr_x_ref,
                                           gain_factors=(1.0 - p.gain_error, 1.0, 1.0 + p.gain_error))["u_ref"]
-            um = design.with_(plant_gain=design.plant_gain * 1e6)
-            K = lqr_gain_undelayed(um, x_weight=1.0 / (p.lqr_x_ref * 1e6) ** 2, u_weight=1.0 / u_ref ** 2)
-            K = K.copy()
-            K[0, 0] *= 1e6                     # per um -> per m (the lag states are in V)
-            hit = (K, u_ref, K[0].tolist())
-            if len(self._lqg_cache) > 400:
-                self._lqg_cache.clear()
-            self._lqg_cache[key] = hit
-        return hit
+            designs.append(design.with_(plant_gain=design.plant_gain * 1e6))       # in um
+            u_refs.append(u_ref)
+        K = undelayed_gains(designs, 1.0 / (p.lqr_x_ref * 1e6) ** 2, [1.0 / u ** 2 for u in u_refs])
+        K[:, 0, 0] *= 1e6                     # per um -> per m (the lag states are in V)
+        if len(self._lqg_cache) > 400:
+            self._lqg_cache.clear()
+        for k, K_k, u_ref in zip(keys, K, u_refs):
+            self._lqg_cache[k] = (K_k, u_ref, K_k[0].tolist())
 
     def _law(self, t, e):
         p, T = self.p, self.sample_period
