@@ -35,12 +35,18 @@ def nan_to(v, default: float):
 
 
 def rect_duct_resistance(mu: float, length: float, width: float, height):
-    """Eq. 4.10 (hydraulics.rect_duct_resistance) with a symbolic height, either side longer."""
+    """Eq. 4.10 (hydraulics.rect_duct_resistance) with a symbolic height, either side longer:
+    R = 12 mu L / (W H^3) / (1 - (H/W) 192/pi^5 sum_n tanh(n pi W / 2H) / n^5), n odd, the sum
+    written as lambda_5 - sum_n 2 e_n / (1 + e_n) / n^5 with e_n = exp(-n pi W / H) (n = 1 .. 29).
+    e_n = E^n by E^(n+2) = E^n E^2 from one exp, E = exp(-pi W / H) <= exp(-pi) (relative error
+    <= n eps; it underflows to 0 where exp(-n pi W / H) does, to within a denormal)."""
     W, H = ca.fmax(width, height), ca.fmin(width, height)
     aspect = H / W
-    rem = 0.0
+    E = ca.exp(-math.pi / aspect)
+    E2, e, rem = E * E, E, 0.0
     for n in _ODD:
-        e = ca.exp(-n * math.pi / aspect)
+        if n > 1:
+            e = e * E2
         rem = rem + 2.0 * e / (1.0 + e) / n ** 5
     series = 192.0 / math.pi ** 5 * (hy._LAMBDA5 - rem)
     return 12.0 * mu * length / (W * H ** 3) / (1.0 - aspect * series)

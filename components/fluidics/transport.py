@@ -98,15 +98,33 @@ G_EARTH = 9.81
 
 def duct_ratio_sx(s, z, width, depth, nterms: int):
     """``duct_velocity_ratio`` (components.fluidics.crossslot_flow, Bruus 2008 eq. 4.47) as a
-    CasADi expression of the lateral position s and depth z."""
+    CasADi expression of the lateral position s and depth z: for odd n = 1 .. 2 nterms - 1,
+
+        u / U = 4 h^2 / (pi^3 U_q) sum_n n^-3 (1 - cosh(n pi s / h) / cosh(n pi w / 2h)) sin(n pi (z + h/2) / h)
+
+    with the cosh ratio written stably, exp(a - b) (1 + exp(-2 a)) / (1 + exp(-2 b)), a = n pi |s| / h,
+    b = n pi w / 2h.  The same sum, written with three transcendental calls instead of 3 nterms:
+    exp(a - b) = E^n and exp(-2 a) = F^n with E = exp(pi (|s| - w/2) / h) <= 1 and F = exp(-2 pi |s| / h)
+    <= 1 (odd powers by E^(n+2) = E^n E^2: relative error <= n eps, no overflow since E, F <= 1),
+    and sin(n theta) by the rotation sin((n+2) theta) = sin(n theta) cos(2 theta) + cos(n theta)
+    sin(2 theta) (with the cosine's twin; error ~ n eps)."""
     import casadi as ca
     h, w = depth, width
     n = np.arange(1, 2 * nterms, 2, dtype=float)
     q = h ** 3 * w / 12.0 * (1.0 - np.sum(192.0 * h / (np.pi ** 5 * n ** 5 * w) * np.tanh(n * np.pi * w / (2 * h))))
-    k, b = ca.DM(n * np.pi / h), ca.DM(n * np.pi * w / (2 * h))   # vector operations: few SX calls
-    a = k * ca.fabs(s)
-    ratio = ca.exp(a - b) * (1 + ca.exp(-2 * a)) / ca.DM(1 + np.exp(-2 * (n * np.pi * w / (2 * h))))
-    total = ca.sum1(ca.DM(1.0 / n ** 3) * (1.0 - ratio) * ca.sin(k * (z + h / 2.0)))
+    denominator = 1 + np.exp(-2 * (n * np.pi * w / (2 * h)))
+    abs_s = ca.fabs(s)
+    E, F = ca.exp(np.pi / h * abs_s - np.pi * w / (2 * h)), ca.exp(-2.0 * np.pi / h * abs_s)
+    E2, F2 = E * E, F * F
+    theta = np.pi / h * (z + h / 2.0)
+    sin_n, cos_n, sin2, cos2 = ca.sin(theta), ca.cos(theta), ca.sin(2.0 * theta), ca.cos(2.0 * theta)
+    En, Fn, total = E, F, 0.0
+    for k, nk in enumerate(n):
+        if k:
+            En, Fn = En * E2, Fn * F2
+            sin_n, cos_n = sin_n * cos2 + cos_n * sin2, cos_n * cos2 - sin_n * sin2
+        ratio = En * (1 + Fn) / float(denominator[k])
+        total = total + float(1.0 / nk ** 3) * (1.0 - ratio) * sin_n
     return total * float(4 * h ** 2 / np.pi ** 3 / (q / (w * h)))
 
 

@@ -38,7 +38,9 @@ class _Buffered:
     def __init__(self, fun: ca.Function, args: list[np.ndarray]):
         self.buf, self.run = fun.buffer()
         self.args = args
-        self.res = [np.zeros(fun.sparsity_out(i).shape, order="F") for i in range(fun.n_out())]
+        # a sparse output's buffer holds its nonzeros (column-major), a dense one the matrix
+        self.res = [np.zeros(sp.shape, order="F") if sp.is_dense() else np.zeros(sp.nnz())
+                    for sp in (fun.sparsity_out(i) for i in range(fun.n_out()))]
         for i, a in enumerate(args):
             self.buf.set_arg(i, memoryview(a))
         for i, r in enumerate(self.res):
@@ -104,17 +106,25 @@ class CompiledBlock:
         # functions), not in the working directory
         opts = {"jit": True, "compiler": "shell",
                 "jit_options": {"flags": ["-O2"], "directory": tempfile.mkdtemp(prefix="cosim_jit_") + "/"}} if jit else {}
+        # ca.cse merges the subexpressions the components' forms build more than once (the
+        # transport's two duct series share their depth terms): the same operations, done once.
+        # J and F_t with their structural sparsity (the compiled step factors W in J's block
+        # triangular form and leaves out a structurally zero F_t); ``jacobian`` and
+        # ``time_derivative`` scatter the nonzeros into dense arrays
+        dX = ca.cse(dX)
         self.F = ca.Function("block_F", [t, X, P], [dX], opts)
-        self.J = ca.Function("block_J", [t, X, P], [ca.densify(ca.jacobian(dX, X))], opts)
+        self.J = ca.Function("block_J", [t, X, P], [ca.cse(ca.jacobian(dX, X))], opts)
         self.G = ca.Function("block_G", [t, X, P], [ca.vertcat(*ys), ca.vertcat(*us)], opts)
-        self.Ft = ca.Function("block_Ft", [t, X, P], [ca.densify(ca.jacobian(dX, t))], opts)
+        self.Ft = ca.Function("block_Ft", [t, X, P], [ca.cse(ca.jacobian(dX, t))], opts)
+        self._J_at = self.J.sparsity_out(0).get_triplet()
+        self._Ft_rows = self.Ft.sparsity_out(0).get_triplet()[0]
         # the indicators Z(t, X, P) when every component with indicators gives them in CasADi
         zforms = {k: block.comps[k].casadi_indicators() for k in block._with_indicators}
         self.Z = None
         self.loop_in_c = all(f is not None for f in zforms.values())   # the compiled step loop may run to a bound
         if zforms and self.loop_in_c:
             z = [zforms[k](t, xs[k], us[k], d_of[k]) if k in d_of else zforms[k](t, xs[k], us[k]) for k in zforms]
-            self.Z = ca.Function("block_Z", [t, X, P], [ca.densify(ca.vertcat(*z))], opts)
+            self.Z = ca.Function("block_Z", [t, X, P], [ca.cse(ca.densify(ca.vertcat(*z)))], opts)
         self._t, self._x, self._p = np.zeros(1), np.zeros(block.n), np.zeros(P.numel())
         self._F, self._J, self._G, self._Ft = (_Buffered(f, [self._t, self._x, self._p])
                                                for f in (self.F, self.J, self.G, self.Ft))
@@ -190,13 +200,17 @@ class CompiledBlock:
     def jacobian(self, t: float, X: np.ndarray) -> np.ndarray:
         self._t[0] = t
         self._x[:] = X
-        return self._J()[0].copy()
+        out = np.zeros((self.block.n, self.block.n))
+        out[self._J_at] = self._J()[0]
+        return out
 
     def time_derivative(self, t: float, X: np.ndarray) -> np.ndarray:
         """dF/dt at (t, X) (a Rosenbrock step's non-autonomous term)."""
         self._t[0] = t
         self._x[:] = X
-        return self._Ft()[0].ravel().copy()
+        out = np.zeros(self.block.n)
+        out[self._Ft_rows] = self._Ft()[0]
+        return out
 
     def load_states(self, t: float, X: np.ndarray) -> None:
         """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they

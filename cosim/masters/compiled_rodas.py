@@ -72,7 +72,28 @@ static casadi_real w_[%(sz_w)d];
 static casadi_int iw_[%(sz_iw)d];
 static const casadi_real *arg_[%(sz_arg)d];
 static casadi_real *res_[%(sz_res)d];
-static double J_[N * N], W_[N * N], ft_[N], K_[6][N], ys_[N], rhs_[N];
+static double ft_[N], K_[6][N], ys_[N], rhs_[N];
+/* W = I / (gamma h) - J in block triangular form (module docstring): A = W[RP, CP], diagonal
+   blocks dense (column-major, BLK_W[k] into WB_), the entries outside them by row (OFF_*) */
+#define NNZ_J %(nnz_j)d
+#define NNZ_FT %(nnz_ft)d
+#define NB %(nb)d
+#define NWB %(nwb)d
+#define NOFF %(noff)d
+#define UPPER %(upper)d
+static const int RP[N] = {%(rp)s}, CP[N] = {%(cp)s};
+static const int BLK[NB + 1] = {%(blk)s}, BLK_W[NB] = {%(blk_w)s};
+static const int WB_DEST[%(nwbe)d] = {%(wb_dest)s}, WB_J[%(nwbe)d] = {%(wb_j)s}, WB_DIAG[%(nwbe)d] = {%(wb_diag)s};
+static const int OFF_PTR[N + 1] = {%(off_ptr)s};
+#if NOFF > 0
+static const int OFF_COL[NOFF] = {%(off_col)s}, OFF_J[NOFF] = {%(off_j)s}, OFF_DIAG[NOFF] = {%(off_diag)s};
+static double OFFV_[NOFF];
+#endif
+#if NNZ_FT > 0
+static const int FT_ROW[NNZ_FT] = {%(ft_row)s};
+static double ftnz_[NNZ_FT];
+#endif
+static double J_[NNZ_J > 0 ? NNZ_J : 1], WB_[NWB], c_[N];
 static int piv_[N];
 
 static int rodas_eval(int (*f)(const casadi_real**, casadi_real**, casadi_int*, casadi_real*, int),
@@ -81,27 +102,58 @@ static int rodas_eval(int (*f)(const casadi_real**, casadi_real**, casadi_int*, 
   return f(arg_, res_, iw_, w_, 0);
 }
 
-/* LU with partial pivoting in place (column-major W), as LAPACK's dgetf2 */
-static void rodas_lu(double *W) {
-  for (int k = 0; k < N; k++) {
-    int p = k; double big = fabs(W[k + N * k]);
-    for (int i = k + 1; i < N; i++) if (fabs(W[i + N * k]) > big) { big = fabs(W[i + N * k]); p = i; }
-    piv_[k] = p;
-    if (p != k) for (int j = 0; j < N; j++) { double s = W[k + N * j]; W[k + N * j] = W[p + N * j]; W[p + N * j] = s; }
-    double d = W[k + N * k];
-    if (d == 0.0) continue;
-    for (int i = k + 1; i < N; i++) W[i + N * k] /= d;
-    for (int j = k + 1; j < N; j++) {
-      double wkj = W[k + N * j];
-      if (wkj != 0.0) for (int i = k + 1; i < N; i++) W[i + N * j] -= W[i + N * k] * wkj;
+/* the blocks and the outside entries of A from J's nonzeros and 1 / (gamma h) on W's diagonal */
+static void rodas_assemble(double d) {
+  for (int k = 0; k < NWB; k++) WB_[k] = 0.0;
+  for (int e = 0; e < %(nwbe)d; e++) WB_[WB_DEST[e]] = (WB_J[e] >= 0 ? -J_[WB_J[e]] : 0.0) + (WB_DIAG[e] ? d : 0.0);
+#if NOFF > 0
+  for (int e = 0; e < NOFF; e++) OFFV_[e] = (OFF_J[e] >= 0 ? -J_[OFF_J[e]] : 0.0) + (OFF_DIAG[e] ? d : 0.0);
+#endif
+}
+
+/* LU with partial pivoting in place of each diagonal block (column-major, size m), as LAPACK's dgetf2 */
+static void rodas_lu(void) {
+  for (int b = 0; b < NB; b++) {
+    const int m = BLK[b + 1] - BLK[b];
+    double *W = WB_ + BLK_W[b];
+    int *piv = piv_ + BLK[b];
+    for (int k = 0; k < m; k++) {
+      int p = k; double big = fabs(W[k + m * k]);
+      for (int i = k + 1; i < m; i++) if (fabs(W[i + m * k]) > big) { big = fabs(W[i + m * k]); p = i; }
+      piv[k] = p;
+      if (p != k) for (int j = 0; j < m; j++) { double s = W[k + m * j]; W[k + m * j] = W[p + m * j]; W[p + m * j] = s; }
+      double d = W[k + m * k];
+      if (d == 0.0) continue;
+      for (int i = k + 1; i < m; i++) W[i + m * k] /= d;
+      for (int j = k + 1; j < m; j++) {
+        double wkj = W[k + m * j];
+        if (wkj != 0.0) for (int i = k + 1; i < m; i++) W[i + m * j] -= W[i + m * k] * wkj;
+      }
     }
   }
 }
 
-static void rodas_solve(const double *W, double *b) {
-  for (int k = 0; k < N; k++) if (piv_[k] != k) { double s = b[k]; b[k] = b[piv_[k]]; b[piv_[k]] = s; }
-  for (int j = 0; j < N; j++) { double bj = b[j]; if (bj != 0.0) for (int i = j + 1; i < N; i++) b[i] -= W[i + N * j] * bj; }
-  for (int j = N - 1; j >= 0; j--) { b[j] /= W[j + N * j]; double bj = b[j]; for (int i = 0; i < j; i++) b[i] -= W[i + N * j] * bj; }
+/* W x = b in place: A y = b[RP] block by block (the blocks after this one first when A is block
+   upper triangular), x[CP] = y */
+static void rodas_solve(double *b) {
+  for (int i = 0; i < N; i++) c_[i] = b[RP[i]];
+  for (int bb = 0; bb < NB; bb++) {
+    const int blk = UPPER ? NB - 1 - bb : bb, r0 = BLK[blk], m = BLK[blk + 1] - r0;
+    const double *W = WB_ + BLK_W[blk];
+    const int *piv = piv_ + r0;
+    double *x = c_ + r0;
+#if NOFF > 0
+    for (int i = r0; i < r0 + m; i++) {
+      double acc = c_[i];
+      for (int e = OFF_PTR[i]; e < OFF_PTR[i + 1]; e++) acc -= OFFV_[e] * c_[OFF_COL[e]];
+      c_[i] = acc;
+    }
+#endif
+    for (int k = 0; k < m; k++) if (piv[k] != k) { double s = x[k]; x[k] = x[piv[k]]; x[piv[k]] = s; }
+    for (int j = 0; j < m; j++) { double xj = x[j]; if (xj != 0.0) for (int i = j + 1; i < m; i++) x[i] -= W[i + m * j] * xj; }
+    for (int j = m - 1; j >= 0; j--) { x[j] /= W[j + m * j]; double xj = x[j]; for (int i = 0; i < j; i++) x[i] -= W[i + m * j] * xj; }
+  }
+  for (int j = 0; j < N; j++) b[CP[j]] = c_[j];
 }
 
 /* io in: t, t_bound, h_abs, previous step rejected, rtol; out: io[5] h taken, io[6] next h_abs,
@@ -110,16 +162,20 @@ CASADI_SYMBOL_EXPORT int rodas_step(const double *p, const double *y, const doub
                                     double *y_new, double *f_new, double *io) {
   double t = io[0], t_bound = io[1], h_abs = io[2], rtol = io[4], h = 0.0, factor = 1.0;
   int rejected_here = 0, nfev = 0;
-  if (rodas_eval(%(jac)s, t, y, p, J_) || rodas_eval(%(ft)s, t, y, p, ft_)) return 2;
+  if (rodas_eval(%(jac)s, t, y, p, J_)) return 2;
+#if NNZ_FT > 0
+  if (rodas_eval(%(ft)s, t, y, p, ftnz_)) return 2;
+  for (int i = 0; i < N; i++) ft_[i] = 0.0;
+  for (int e = 0; e < NNZ_FT; e++) ft_[FT_ROW[e]] = ftnz_[e];
+#endif
   io[9] = 1.0;
   for (;;) {
     h = h_abs < t_bound - t ? h_abs : t_bound - t;
     if (!(t + h > t)) { io[8] = nfev; return 1; }
-    for (int k = 0; k < N * N; k++) W_[k] = -J_[k];
-    for (int i = 0; i < N; i++) W_[i + N * i] += 1.0 / (GAMMA * h);
-    rodas_lu(W_);   /* a zero pivot gives inf/nan stages: err is nan, the step shrinks as in Python */
-    for (int i = 0; i < N; i++) K_[0][i] = f0[i] + (GAMMA_I[0] * h) * ft_[i];
-    rodas_solve(W_, K_[0]);
+    rodas_assemble(1.0 / (GAMMA * h));
+    rodas_lu();   /* a zero pivot gives inf/nan stages: err is nan, the step shrinks as in Python */
+    for (int i = 0; i < N; i++) K_[0][i] = f0[i] + (NNZ_FT > 0 ? (GAMMA_I[0] * h) * ft_[i] : 0.0);
+    rodas_solve(K_[0]);
     for (int s = 1; s < 6; s++) {
       for (int i = 0; i < N; i++) { double acc = 0.0; for (int j = 0; j < s; j++) acc += A[s][j] * K_[j][i]; ys_[i] = y[i] + acc; }
       if (rodas_eval(%(rhs)s, t + ALPHA[s] * h, ys_, p, rhs_)) return 2;
@@ -127,10 +183,10 @@ CASADI_SYMBOL_EXPORT int rodas_step(const double *p, const double *y, const doub
       for (int i = 0; i < N; i++) {
         double acc = 0.0; for (int j = 0; j < s; j++) acc += C[s][j] * K_[j][i];
         double r = rhs_[i] + acc / h;
-        if (GAMMA_I[s] != 0.0) r += (GAMMA_I[s] * h) * ft_[i];
+        if (NNZ_FT > 0 && GAMMA_I[s] != 0.0) r += (GAMMA_I[s] * h) * ft_[i];
         K_[s][i] = r;
       }
-      rodas_solve(W_, K_[s]);
+      rodas_solve(K_[s]);
     }
     double sum = 0.0;
     for (int i = 0; i < N; i++) {
@@ -234,17 +290,60 @@ def _numbers(values) -> str:
     return ", ".join(repr(float(v)) for v in np.ravel(values))
 
 
+def _ints(values) -> str:
+    return ", ".join(str(int(v)) for v in values) or "0"
+
+
+def block_triangular(J: ca.Sparsity) -> dict:
+    """The structure of W = I / (gamma h) - J that the kernel factors: W's pattern (J's and the
+    diagonal) permuted to block triangular form A = W[RP, CP] (Dulmage-Mendelsohn, CasADi's
+    ``Sparsity.btf``, from CSparse's cs_dmperm), each diagonal block stored dense (its LU with
+    partial pivoting inside the block), the entries outside the blocks by row.  For every W
+    nonzero: where it goes, the index of its J nonzero (-1: not in J) and whether it is on W's
+    diagonal.  A dense J gives one block: the dense LU of the whole W."""
+    n = J.size1()
+    W = J + ca.Sparsity.diag(n)
+    nb, rp, cp, rblk, cblk, _cr, _cc = W.btf()
+    assert list(rblk) == list(cblk), "W has a zero-free diagonal: square diagonal blocks"
+    rpos, cpos = np.empty(n, int), np.empty(n, int)
+    rpos[np.asarray(rp)], cpos[np.asarray(cp)] = np.arange(n), np.arange(n)
+    block_of = np.repeat(np.arange(nb), np.diff(rblk))
+    blk_w = np.r_[0, np.cumsum(np.diff(rblk) ** 2)]
+    j_index = {rc: k for k, rc in enumerate(zip(J.get_triplet()[0], J.get_triplet()[1]))}
+    wb, off = [], [[] for _ in range(n)]
+    later = earlier = False
+    for r, c in zip(*W.get_triplet()):
+        i, j = rpos[r], cpos[c]
+        jk, diag = j_index.get((r, c), -1), int(r == c)
+        b, bj = block_of[i], block_of[j]
+        if b == bj:
+            r0, m = rblk[b], rblk[b + 1] - rblk[b]
+            wb.append((blk_w[b] + (i - r0) + m * (j - r0), jk, diag))
+        else:
+            later, earlier = later or bj > b, earlier or bj < b
+            off[i].append((j, jk, diag))
+    assert not (later and earlier), "a block triangular form is upper or lower"
+    ptr = np.r_[0, np.cumsum([len(o) for o in off])]
+    flat = [e for o in off for e in o]
+    return {"nb": nb, "rp": list(rp), "cp": list(cp), "blk": list(rblk), "blk_w": list(blk_w[:-1]),
+            "nwb": int(blk_w[-1]), "wb": wb, "off_ptr": list(ptr), "off": flat, "upper": int(not earlier)}
+
+
 def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | None = None,
            Z: ca.Function | None = None) -> str:
     """C of F, J, F_t (CasADi) and the RODAS4 kernel for a block of F's size; with G (the block's
     outputs and inputs) also ``block_outputs``, ``block_rhs`` and the step loop ``rodas_run``
-    (Z: the block's indicators, none when absent)."""
+    (Z: the block's indicators, none when absent).  J and F_t are read with their sparsity (a
+    dense one works too): the kernel factors W in J's block triangular form
+    (``block_triangular``) and leaves out F_t when it is structurally zero."""
     n = F.sparsity_in(1).numel()
     cg = ca.CodeGenerator("rodas_block", {"with_header": False, "casadi_real": "double"})
     funs = tuple(f for f in (F, J, Ft, G, Z) if f is not None)
     for f in funs:
         cg.add(f)
     nz = 0 if Z is None else Z.sparsity_out(0).numel()
+    bt = block_triangular(J.sparsity_out(0))
+    ft_sp = Ft.sparsity_out(0)
     kernel = _KERNEL % {
         "outputs": "" if G is None else _OUTPUTS % {
             "g": G.name(), "f": F.name(), "nz": nz, "z": "" if Z is None else Z.name(),
@@ -254,7 +353,14 @@ def source(F: ca.Function, J: ca.Function, Ft: ca.Function, G: ca.Function | Non
         "min_factor": rodas.MIN_FACTOR, "max_factor": rodas.MAX_FACTOR, "exponent": -1.0 / rodas.ORDER_ESTIMATE,
         "sz_w": max(max(f.sz_w() for f in funs), 1), "sz_iw": max(max(f.sz_iw() for f in funs), 1),
         "sz_arg": max(f.sz_arg() for f in funs), "sz_res": max(f.sz_res() for f in funs),
-        "rhs": F.name(), "jac": J.name(), "ft": Ft.name()}
+        "rhs": F.name(), "jac": J.name(), "ft": Ft.name(),
+        "nnz_j": J.sparsity_out(0).nnz(), "nnz_ft": ft_sp.nnz(), "ft_row": _ints(ft_sp.get_triplet()[0]),
+        "nb": bt["nb"], "nwb": bt["nwb"], "noff": len(bt["off"]), "upper": bt["upper"],
+        "rp": _ints(bt["rp"]), "cp": _ints(bt["cp"]), "blk": _ints(bt["blk"]), "blk_w": _ints(bt["blk_w"]),
+        "nwbe": len(bt["wb"]), "wb_dest": _ints(e[0] for e in bt["wb"]), "wb_j": _ints(e[1] for e in bt["wb"]),
+        "wb_diag": _ints(e[2] for e in bt["wb"]), "off_ptr": _ints(bt["off_ptr"]),
+        "off_col": _ints(e[0] for e in bt["off"]), "off_j": _ints(e[1] for e in bt["off"]),
+        "off_diag": _ints(e[2] for e in bt["off"])}
     return cg.dump() + kernel
 
 
