@@ -84,6 +84,54 @@ def test_rect_duct_series_by_recurrence_is_eq_4_10():
             assert abs(dR - dR_old) <= 1e-12 * abs(dR_old), (width, gap)
 
 
+def two_series_transport_form(tr):
+    """The transport's dx/dt and outputs as written before one arm speed served both arms: the
+    top arm's V f(x, z) g(y) and the outlet's V f(y, z) g(x) sign(x), both evaluated."""
+    t, X, u, d = tr._symbols()
+    px, py, pz = X[0], X[1], X[2]
+    e, xs, ys, q = u[0], u[1], u[2], u[3]
+    phase, tof, resting = d[0], d[1], d[2]
+    k = tr._sx_strain_factor(pz)
+    v_arm = tr._sx_arm_speed(q, px, pz) * tr._sx_g(py)
+    v_out = tr._sx_arm_speed(q, py, pz) * tr._sx_g(px) * ca.sign(px)
+    is_ = lambda ph: phase == ph  # noqa: E731
+    moving = ca.logic_or(ca.logic_or(is_(transport.TRANSIT), is_(transport.SADDLE)), is_(transport.OUTLET))
+    dx = ca.if_else(is_(transport.SADDLE), k * e * (px - xs), ca.if_else(is_(transport.OUTLET), v_out, 0.0))
+    dy = ca.if_else(is_(transport.SADDLE), -k * e * (py - ys), ca.if_else(is_(transport.TRANSIT), -v_arm, 0.0))
+    dz = ca.if_else(ca.logic_and(moving, resting == 0), -tr.v_settle, 0.0)
+    vx = ca.if_else(is_(transport.SADDLE), e * (px - xs), ca.if_else(is_(transport.OUTLET), v_out, 0.0))
+    vy = ca.if_else(is_(transport.SADDLE), -e * (py - ys), ca.if_else(is_(transport.TRANSIT), -v_arm, 0.0))
+    y = ca.vertcat(px, py, pz, vx, vy, phase, ca.if_else(is_(transport.SADDLE), 1.0, 0.0), tof)
+    dX = ca.vertcat(dx, dy, dz)
+    return ca.Function("old", [t, X, u, d], [dX, y, ca.jacobian(dX, ca.vertcat(X, u))])
+
+
+@pytest.fixture(scope="module")
+def main_job():
+    spec, _ = read_scenario(SCEN / "hold_and_ramp.yaml", ["duration=0.1 s", "components.camera.parameters.fidelity=ideal"])
+    _system, _refs, _pruned, master = prepare(spec)
+    master.initialize(0.0)
+    return master
+
+
+def test_transport_form_is_the_two_series_form_in_every_phase(main_job):
+    """The cell transport's form with one arm speed for the phase's arm against both arm speeds
+    evaluated (the form before): dx/dt, the outputs and d(dx/dt)/d(x, u) bit for bit in the
+    waiting, transit, saddle and outlet phases, the cell anywhere in the cross and its arms."""
+    tr = main_job.block.comps[main_job.block.names.index("transport")]
+    t, X, u, d = tr._symbols()
+    dX, y = tr.casadi_form()(t, X, u, d)
+    new = ca.Function("new", [t, X, u, d], [dX, y, ca.jacobian(dX, ca.vertcat(X, u))])
+    old = two_series_transport_form(tr)
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        x = np.r_[rng.uniform(-3e-3, 3e-3, 2), rng.uniform(-50e-6, 50e-6)]
+        uu = np.r_[rng.uniform(0, 60), rng.normal(0, 5e-6, 2), rng.uniform(0, 3e-11), 1.0]
+        dd = np.r_[(transport.WAITING, transport.TRANSIT, transport.SADDLE, transport.OUTLET)[trial % 4], -1.0, 0.0]
+        for a, b in zip(new(0.0, x, uu, dd), old(0.0, x, uu, dd)):
+            assert np.array_equal(np.asarray(ca.densify(a)), np.asarray(ca.densify(b))), trial
+
+
 def chain(n_blocks_seed):
     """A linear ODE dX/dt = A X whose A has a block triangular form of several blocks (a 3 x 3
     and two 2 x 2 strongly connected parts, single states, couplings one way), in a random order."""
@@ -135,15 +183,12 @@ def test_block_triangular_step_is_the_dense_step(seed):
 
 
 @pytest.mark.slow
-def test_main_job_block_F_J_and_step_are_the_direct_forms(monkeypatch):
+def test_main_job_block_F_J_and_step_are_the_direct_forms(main_job, monkeypatch):
     """The main job's 45-state block as compiled now (recurrences, cse, sparse J, block triangular
     LU) against the block composed from the term-by-term series without cse, with the dense J and
     the dense LU: F, J and one compiled RODAS4 step (h = 0.2 ms, or the step the control takes)
     at random states around the operating point, the transport in each of its moving phases."""
-    spec, _ = read_scenario(SCEN / "hold_and_ramp.yaml", ["duration=0.1 s", "components.camera.parameters.fidelity=ideal"])
-    _system, _refs, _pruned, master = prepare(spec)
-    master.initialize(0.0)
-    block = master.block
+    block = main_job.block
     new = block.compiled
     monkeypatch.setattr(transport, "duct_ratio_sx", direct_duct_ratio_sx)
     monkeypatch.setattr(chip_equations, "rect_duct_resistance", direct_rect_duct_resistance)

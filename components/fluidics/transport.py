@@ -498,9 +498,14 @@ class CellTransport(ContinuousComponent):
         e, xs, ys, q = u[0], u[1], u[2], u[3]
         phase, tof, resting = d[0], d[1], d[2]
         k = self._sx_strain_factor(pz)
-        v_arm = self._sx_arm_speed(q, px, pz) * self._sx_g(py)
-        v_out = self._sx_arm_speed(q, py, pz) * self._sx_g(px) * ca.sign(px)
         is_ = lambda ph: phase == ph  # noqa: E731
+        # the arm speed V f(lateral, z) g(along / W) once: down the top arm (lateral x, along y) or
+        # an outlet arm (lateral y, along x), selected by the phase (an SX if_else evaluates both
+        # branches: two duct series were the form's largest cost, issue 14 session 14)
+        outlet = is_(OUTLET)
+        lateral, along = ca.if_else(outlet, py, px), ca.if_else(outlet, px, py)
+        speed = self._sx_arm_speed(q, lateral, pz) * self._sx_g(along)
+        v_arm, v_out = speed, speed * ca.sign(px)
         moving = ca.logic_or(ca.logic_or(is_(TRANSIT), is_(SADDLE)), is_(OUTLET))
         dx = ca.if_else(is_(SADDLE), k * e * (px - xs), ca.if_else(is_(OUTLET), v_out, 0.0))
         dy = ca.if_else(is_(SADDLE), -k * e * (py - ys), ca.if_else(is_(TRANSIT), -v_arm, 0.0))

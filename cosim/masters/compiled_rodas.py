@@ -117,6 +117,7 @@ static void rodas_lu(void) {
     const int m = BLK[b + 1] - BLK[b];
     double *W = WB_ + BLK_W[b];
     int *piv = piv_ + BLK[b];
+    if (m == 1) { piv[0] = 0; continue; }
     for (int k = 0; k < m; k++) {
       int p = k; double big = fabs(W[k + m * k]);
       for (int i = k + 1; i < m; i++) if (fabs(W[i + m * k]) > big) { big = fabs(W[i + m * k]); p = i; }
@@ -149,6 +150,7 @@ static void rodas_solve(double *b) {
       c_[i] = acc;
     }
 #endif
+    if (m == 1) { x[0] /= W[0]; continue; }
     for (int k = 0; k < m; k++) if (piv[k] != k) { double s = x[k]; x[k] = x[piv[k]]; x[piv[k]] = s; }
     for (int j = 0; j < m; j++) { double xj = x[j]; if (xj != 0.0) for (int i = j + 1; i < m; i++) x[i] -= W[i + m * j] * xj; }
     for (int j = m - 1; j >= 0; j--) { x[j] /= W[j + m * j]; double xj = x[j]; for (int i = 0; i < j; i++) x[i] -= W[i + m * j] * xj; }
