@@ -16,6 +16,10 @@ at set-up; ~5x faster evaluation than the SX virtual machine).  A block with an 
 or a component without a form is not composed (``compose`` returns None): the master then
 uses the component-by-component numpy path.
 
+J and F_t keep their structural sparsity (the compiled RODAS4 step factors W in J's block
+triangular form, cosim.masters.compiled_rodas); F, J and Z go through CasADi's common-subexpression
+elimination (``ca.cse``: the same operations, each done once).
+
 A form with a fourth argument, f(t, x, u, d), takes the component's ``discrete_state()`` (a
 mode that changes only at events, e.g. the cell transport's phase): d is appended to P and
 read from the component at every ``set_outside`` (the master restarts the solver at events).

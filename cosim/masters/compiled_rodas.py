@@ -2,8 +2,11 @@
 
 CasADi generates C for the compiled block's three functions of (t, X, P) (``CodeGenerator``);
 a fixed C kernel beside them does one whole controlled step: J = dF/dX and F_t = dF/dt at
-(t0, y0), the LU of W = I / (gamma h) - J (dense, partial pivoting: the main job's block has
-45 states since the tubings are their own components, ~30,000 multiply-adds), the six stages
+(t0, y0) with their sparsity (F_t left out where it is structurally zero), the LU of
+W = I / (gamma h) - J in J's block triangular form (``block_triangular``: Dulmage-Mendelsohn by
+CasADi's ``Sparsity.btf``, a dense LU with partial pivoting inside each diagonal block, the
+solve block by block; the main job's 45 states give 32 blocks, the largest 10 x 10, where the
+dense LU of all of W took ~30,000 multiply-adds; a dense J gives one block), the six stages
 and their solves, the error norm
 err = RMS(K_6 / (atol + rtol max(|y0|, |y1|))) and the step-size control with rejections, then
 F(t1, y1), the slope at the end for the Hermite dense output.  Coefficients, norm and control
@@ -24,8 +27,10 @@ of CasADi's virtual machine.  Measured on the main job (13 s, ideal camera, issu
 tenth session, scenarios/results/bench/i14_s10a, interleaved at load 7-10): simulation CPU 0.79x
 the ninth session's, the framework's CPU per event 0.66x, every recorded array bit-identical; the
 per-step Python overhead the loop removes was small next to the C step itself.  Warm, one step
-of the main job's block costs ~45 us: J ~11 us, F_t ~3 us, six F ~21 us (CasADi's generated
-code), the LU, the solves and the stage sums ~9 us (scenarios/results/bench/i14_s12a).
+of the main job's block costs ~12 us inside C: six F ~5.2 us (CasADi's generated code), J ~2.1,
+W and its block LU ~0.5, six solves ~2.5, stage sums, norm and control ~1.9
+(scenarios/results/bench/i14_s14b; ~45 us with the dense J and LU and the components' series
+written term by term, i14_s12a).
 
 The library is built with the system C compiler (``CC``, default ``cc``) once per block
 signature: the SHA-256 of the generated source and the compiler command names a file in
