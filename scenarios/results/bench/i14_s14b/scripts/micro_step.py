@@ -31,7 +31,7 @@ HARNESS = r"""
 #include <time.h>
 static double now(void) { struct timespec ts; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); return ts.tv_sec * 1e9 + ts.tv_nsec; }
 /* ns per call of piece `which` at (t, y, p): 0 F, 1 J, 2 assemble W, 3 block LU (assembled each time,
-   minus 2), 4 one solve, 5 a whole rodas_step (io as given) */
+   minus 2), 4 one solve, 5 a whole rodas_step (io as given), 6 the indicators Z */
 CASADI_SYMBOL_EXPORT double micro(int which, int reps, double t, const double *y, const double *p, const double *f0,
                                   const double *atol, double *io) {
   double out[N], y_new[N], f_new[N], h = io[2], t0;
@@ -46,20 +46,22 @@ CASADI_SYMBOL_EXPORT double micro(int which, int reps, double t, const double *y
       case 3: rodas_assemble(1.0 / (GAMMA * h)); rodas_lu(); break;
       case 4: for (int i = 0; i < N; i++) out[i] = f0[i]; rodas_solve(out); break;
       case 5: io[0] = t; io[1] = t + 1.0; io[2] = h; io[3] = 0.0; rodas_step(p, y, f0, atol, y_new, f_new, io); break;
+      case 6: rodas_eval(%(z)s, t, y, p, out); break;
     }
   }
   return (now() - t0) / reps;
 }
 """
 src = source(c.F, c.J, c.Ft, c.G, c.Z)
-src += HARNESS % {"jac": c.J.name(), "rhs": c.F.name()}
+src += HARNESS % {"jac": c.J.name(), "rhs": c.F.name(), "z": c.Z.name()}
 path, _ = shared_library(src, "micro", FLAGS)
 lib = ctypes.CDLL(str(path))
 lib.micro.restype = ctypes.c_double
 lib.micro.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_double] + [ctypes.c_void_p] * 5
 y, f0, p, atol, io = s.y.copy(), s.f.copy(), c._p.copy(), s.atol * np.ones(len(s.y)), np.zeros(16)
 io[4] = s.rtol
-names = ["F", "J (sparse)", "assemble W", "block LU (with assembly)", "one solve", "rodas_step (h 0.1 ms)"]
+names = ["F", "J (sparse)", "assemble W", "block LU (with assembly)", "one solve", "rodas_step (h 0.1 ms)",
+         "Z (indicators, after every accepted step)"]
 best = {}
 for _ in range(rounds):
     for k, name in enumerate(names):
