@@ -221,7 +221,10 @@ class Component(ABC):
     def do_step(self, t: float, dt: float) -> Status:
         """Advance from ``t`` to ``t + dt`` (fmi2DoStep); outputs are then at ``t + dt``."""
         status = self._do_step(t, dt)
-        status = Status.OK if status is None else Status(status)
+        if status is None:
+            status = Status.OK
+        elif status.__class__ is not Status:     # an int: as fmi2Status
+            status = Status(status)
         if status <= Status.WARNING:
             self.t = t + dt
             self.u = self.u + self.du * dt

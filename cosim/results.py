@@ -75,8 +75,10 @@ class Recorder:
         self._last = None
         self._sunk = None          # the last instant handed to the sink
 
-    def __call__(self, t: float) -> None:
-        row = self.system.output_vector()[self._index]
+    def __call__(self, t: float, outputs: np.ndarray | None = None) -> None:
+        """Keep the row at t; ``outputs``: ``system.output_vector()`` at t if already taken (the
+        master's checks took it: ``Master.checked_outputs``)."""
+        row = (self.system.output_vector() if outputs is None else outputs)[self._index]
         self._last = (t, row)
         if self._count % self.every == 0:
             self._times.append(t)

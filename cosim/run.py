@@ -167,7 +167,7 @@ def _simulate(spec, master, recorder, progress) -> tuple[bool, str | None, float
     start = time.perf_counter()
 
     def on_step(t):
-        recorder(t)
+        recorder(t, master.checked_outputs)      # the output vector the master's checks took at t
         bar.update(t)
 
     try:

@@ -250,3 +250,23 @@ def test_a_command_written_just_after_a_hold_instant_waits_for_the_next_one(bloc
     after = rows[rows[:, 0] >= 0.1025]
     expected = 1 - np.exp(-(after[:, 0] - 0.101) / lag.tau)
     np.testing.assert_allclose(after[:, 1], expected, rtol=1e-4)
+
+
+@pytest.mark.parametrize("block_events", [True, False])
+def test_the_outputs_the_checks_took_are_those_on_step_sees(block_events):
+    """The recorder takes its row from ``Master.checked_outputs`` (the vector the finite check and the
+    oscillation watch took): at every communication point, C rows and Python steps alike, it equals
+    every component's outputs as they are when ``on_step`` runs; None before the first step."""
+    system, pump = _system(4)
+    m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
+    seen = []
+
+    def on_step(t):
+        checked = None if m.checked_outputs is None else m.checked_outputs.copy()
+        seen.append((checked, np.concatenate([c.y for c in system.components.values()])))
+
+    m.run(0.3, on_step=on_step)
+    assert seen[0][0] is None
+    assert len(seen) == m.stats.steps + 1 and m.stats.steps > 50
+    assert all(np.array_equal(checked, now) for checked, now in seen[1:])
+    assert m.block_event_steps > 0 if block_events else m.block_event_steps == 0

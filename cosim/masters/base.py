@@ -5,7 +5,9 @@ the result; a subclass implements ``_advance(t, h) -> h_taken``.  Input extrapol
 (order 0: hold; order 1: linear from the last two communication points) is shared here.
 After every step ``advance`` checks every output for NaN / inf and the coupling outputs for the
 growing period-2 oscillation of an unstable coupling (``OscillationWatch``), both in one C call
-(cosim.masters.event_checks; the Python pair without a C compiler).
+(cosim.masters.event_checks; the Python pair without a C compiler).  The output vector they checked
+is ``Master.checked_outputs`` while ``on_step`` runs, so the recorder takes its row from it instead of
+gathering every output again.
 """
 from __future__ import annotations
 
@@ -116,6 +118,9 @@ class Master(ABC):
         self._history: dict[str, tuple[float, np.ndarray]] = {}
         self._watch = OscillationWatch(system)
         self._checks = EventChecks(system, self._watch)
+        # every output at the communication point that ``on_step`` is called at, as the checks took it
+        # (``System.output_vector``'s buffer); None before the first step (nothing checked yet)
+        self.checked_outputs = None
         if self.needs_rollback:
             system.check_rollback(self.name)
 
@@ -131,7 +136,8 @@ class Master(ABC):
         """Advance the whole system from ``t`` by at most ``h``; return the step taken."""
         taken = self._advance(t, h)
         self.stats.steps += 1
-        self._checks(t + taken, self.system.output_vector())   # the finite check and the oscillation watch
+        self.checked_outputs = self.system.output_vector()
+        self._checks(t + taken, self.checked_outputs)   # the finite check and the oscillation watch
         return taken
 
     @abstractmethod
@@ -149,6 +155,7 @@ class Master(ABC):
         """
         start, cpu = time.perf_counter(), time.process_time()
         self.initialize(t0)
+        self.checked_outputs = None
         t = t0
         if on_step:
             on_step(t)

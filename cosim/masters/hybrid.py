@@ -623,7 +623,8 @@ class HybridMaster(Master):
         """A master step ended at t with the block loaded there: counted, checked, recorded
         (what ``advance`` and ``run`` do after a step)."""
         self.stats.steps += 1
-        self._checks(t, self.system.output_vector())
+        self.checked_outputs = self.system.output_vector()
+        self._checks(t, self.checked_outputs)
         if on_step:
             on_step(t)
 
