@@ -13,6 +13,7 @@ Graph analysis works on two graphs built from the connections:
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,8 @@ from scipy.sparse.csgraph import connected_components
 from .component import Component, ComponentError
 from .fmi_types import connection_conversion
 from .units import UnitError, conversion
+
+_outputs_of = operator.attrgetter("y")     # a component's output buffer (mapped in C: no Python frame per event)
 
 
 class WiringError(ValueError):
@@ -204,6 +207,22 @@ class System:
             u[i] = src.y[o] * f
         return u
 
+    def feed_inputs(self, name: str) -> None:
+        """``set_input_vector(gather_inputs(name))`` in one pass: the connected inputs of ``name``
+        written in place from their sources' current outputs, the input derivatives zeroed, feedthrough
+        outputs updated (the same values: the unconnected inputs keep theirs in both).  A component
+        with its own ``set_input_vector`` (an FMU) is called through it."""
+        comp = self.components[name]
+        if type(comp).set_input_vector is not Component.set_input_vector:
+            comp.set_input_vector(self.gather_inputs(name))
+            return
+        u = comp.u
+        for i, src, o, f in self._plain_links[name]:
+            u[i] = src.y[o] * f
+        comp.du[:] = 0.0
+        if comp._feedthrough:
+            comp._update_outputs()
+
     def output_index(self, name: str, var: str) -> int:
         """Where output ``var`` of component ``name`` is in :meth:`output_vector`."""
         return self._y_offset[name] + self.components[name].output_names().index(var)
@@ -212,7 +231,7 @@ class System:
         """Every component's outputs in one preallocated buffer (component order; overwritten by
         the next call): one copy per event for the finite check, the oscillation watch and the
         recorder, each of which takes its entries by one fancy index."""
-        return np.concatenate([c.y for c in self._comp_list], out=self._Y)
+        return np.concatenate(list(map(_outputs_of, self._comp_list)), out=self._Y)
 
     def coupling_values(self) -> np.ndarray:
         """The current values of every connected output, in the order of ``coupling_refs``."""

@@ -334,3 +334,50 @@ def test_a_sample_offset_moves_the_instants_and_the_inputs_at_any_macro_step(ste
     tk = np.array([s[0] for s in c.seen])
     np.testing.assert_allclose(tk, 0.01 * np.arange(10), atol=1e-12)
     np.testing.assert_allclose([s[1] for s in c.seen], 2 * (tk + 0.003) + 1, rtol=1e-12)
+
+
+class Mixer(DiscreteComponent):
+    """Three inputs (two connected, one left as set), an output with direct feedthrough (y = a + 10 b + 100 c)."""
+
+    variables = (input("a", "V", 0.0, "a"), input("b", "mV", 0.0, "b"), input("c", "V", 0.0, "c"),
+                 output("y", "V", 0.0, "sum", depends_on=("a", "b", "c")))
+
+    def setup(self):
+        self.sample_period = 1e-3
+        self.set_calls = 0
+
+    def _update_outputs(self):
+        self.y[0] = self.u[0] + 10.0 * self.u[1] + 100.0 * self.u[2]
+
+    def sample(self, t_k, u):
+        pass
+
+
+class CountingMixer(Mixer):
+    """A component with its own ``set_input_vector`` (as an FMU has)."""
+
+    def set_input_vector(self, u, du=None):
+        self.set_calls += 1
+        super().set_input_vector(u, du)
+
+
+@pytest.mark.parametrize("cls", [Mixer, CountingMixer])
+def test_feeding_the_inputs_in_one_pass_equals_gathering_and_setting_them(cls):
+    """``System.feed_inputs``: the inputs, input derivatives and feedthrough outputs that
+    ``set_input_vector(gather_inputs(name))`` leaves (units converted, the unconnected input kept); a
+    component with its own ``set_input_vector`` is called through it."""
+    def build():
+        comps = {"p": Pair("p"), "m": cls("m")}
+        system = System(comps, [Connection("p.a", "m.a"), Connection("p.b", "m.b")])
+        comps["p"].y[:] = [1.5, -0.25]
+        comps["m"].u[2], comps["m"].du[:] = 7.0, [1.0, 2.0, 3.0]
+        return system, comps["m"]
+
+    ref_system, ref = build()
+    ref.set_input_vector(ref_system.gather_inputs("m"))
+    system, m = build()
+    system.feed_inputs("m")
+    assert np.array_equal(m.u, ref.u) and np.array_equal(m.du, ref.du) and np.array_equal(m.y, ref.y)
+    assert m.u[1] == -250.0 and m.u[2] == 7.0 and not m.du.any()      # V -> mV; the unconnected input kept
+    assert m.y[0] == 1.5 - 2500.0 + 700.0
+    assert m.set_calls == (1 if cls is CountingMixer else 0)

@@ -200,7 +200,7 @@ def test_the_compiled_event_loop_reads_the_bits_of_the_python_loop():
 
 
 def test_the_camera_schedules_keep_their_answer_until_the_camera_is_stepped():
-    """The contract ``HybridMaster._due`` and its event table rely on (``Component.next_event_time``):
+    """The contract ``HybridMaster._events`` and its event table rely on (``Component.next_event_time``):
     from any t' between the instant t it was asked at and its answer t_e, a schedule gives t_e again
     until the component is stepped.  Checked for the camera's events (midpoints and deliveries) and
     its deliveries alone (``output_event_time``), at every master step of a run, at 50 random t' each."""

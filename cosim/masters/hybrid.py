@@ -504,32 +504,31 @@ class HybridMaster(Master):
         return True
 
     # ---- discrete and co-simulation components -------------------------------------------------
-    def _due(self, name, t):
-        """Whether ``name`` has an event at t: its next event from the table (``propose`` or ``_table``
-        put it there; a schedule gives the same answer until the component is stepped, the contract of
-        ``Component.next_event_time``), else asked."""
-        table = self._next
-        if name in table:
-            te = table[name]
-        else:
-            te = self._schedule[name](self.system.components[name].t)
-        return te is not None and te <= t + 1e-12 * max(1.0, abs(t))
-
     def _events(self, t):
-        """Event mode at t: step every discrete component that has an event at t, in order."""
-        comps = self.system.components
+        """Event mode at t: step every discrete component that has an event at t, in order.  Whether
+        it has one: its next event from the table (``propose`` or ``_table`` put it there; a schedule
+        gives the same answer until the component is stepped, the contract of
+        ``Component.next_event_time``), else asked, within 1e-12 max(1, |t|) of t."""
+        system, table, last = self.system, self._next, self._last_inputs
+        comps, due_by = system.components, t + 1e-12 * max(1.0, abs(t))
         for name in self.discrete:
             comp = comps[name]
-            first = name not in self._last_inputs
-            if not (first or self._due(name, t)):
-                continue
-            u = self.system.gather_inputs(name)
-            self._next.pop(name, None)
-            if comp.idle_if_inputs_unchanged and not first and np.array_equal(u, self._last_inputs[name]):
-                comp.t = t + self.event_delta
-                continue
-            self._last_inputs[name] = u
-            comp.set_input_vector(u)
+            first = name not in last
+            if not first:     # due at t?
+                te = table[name] if name in table else self._schedule[name](comp.t)
+                if te is None or not te <= due_by:
+                    continue
+            table.pop(name, None)
+            if comp.idle_if_inputs_unchanged:
+                u = system.gather_inputs(name)
+                if not first and np.array_equal(u, last[name]):
+                    comp.t = t + self.event_delta
+                    continue
+                last[name] = u
+                comp.set_input_vector(u)
+            else:            # the inputs are not compared: set from the sources in one pass
+                last[name] = None        # stepped once: no longer first
+                system.feed_inputs(name)
             start = min(comp.t, t) if name not in self._reads else comp.t   # a read at t stepped it to t + delta
             self.step_component(name, start, t + self.event_delta - start)
             self.samples[name] += 1
@@ -551,7 +550,7 @@ class HybridMaster(Master):
         """Reader ``name`` stepped to its sample instant ``ts`` with the inputs from the block as
         loaded there (module docstring, sample reads); its next instant into ``_reads``."""
         comp = self.system.components[name]
-        comp.set_input_vector(self.system.gather_inputs(name))
+        self.system.feed_inputs(name)
         self.step_component(name, comp.t, ts + self.event_delta - comp.t)
         self.sample_reads += 1
         self._reads[name] = comp.next_sample_time(ts + self.event_delta)
@@ -655,7 +654,7 @@ class HybridMaster(Master):
         the next step, which ends at an outside event, and Python finishes it, ``PYTHON``: Python
         takes the next step, with a state event inside it or one the C loop did not take)."""
         plan, s, block = self._plan, self._rodas, self.block
-        ev = plan.ev(self._table(t), [self._reads[n] for n in self._readers])
+        ev = plan.ev(self._table(t), list(map(self._reads.__getitem__, self._readers)))
         if ev is None or math.isnan(sum(self._outside)):   # NaN (or inf - inf): Python's settle restarts at every step
             if self._deferred is not None:
                 self._settle_in_python(t, on_step)
