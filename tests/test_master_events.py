@@ -381,3 +381,35 @@ def test_feeding_the_inputs_in_one_pass_equals_gathering_and_setting_them(cls):
     assert m.u[1] == -250.0 and m.u[2] == 7.0 and not m.du.any()      # V -> mV; the unconnected input kept
     assert m.y[0] == 1.5 - 2500.0 + 700.0
     assert m.set_calls == (1 if cls is CountingMixer else 0)
+
+
+class Extrapolating(DiscreteComponent):
+    """Samples every 10 ms; records the inputs it is handed."""
+
+    variables = (input("u", "V", 0.0, "input"), output("y", "V", 0.0, "last sample"))
+
+    def setup(self):
+        self.sample_period = 1e-2
+        self.seen = []
+
+    def sample(self, t_k, u):
+        self.seen.append(u[0])
+
+
+class OwnInputAt(Extrapolating):
+    """Its own input extrapolation (quadratic), which the sample loop must call."""
+
+    def input_at(self, s):
+        return self.u + self.du * s + s * s
+
+
+@pytest.mark.parametrize("cls", [Extrapolating, OwnInputAt])
+def test_the_sample_loop_extrapolates_the_inputs_as_input_at_does(cls):
+    """``DiscreteComponent._do_step`` hands each instant u + du s (the base ``input_at``, in line) or a
+    subclass's own ``input_at``: a 35 ms step from t = 3 ms with u = 2, du = 5 samples 10, 20 and 30 ms."""
+    comp = cls("c")
+    comp.set_input_vector(np.array([2.0]), np.array([5.0]))
+    comp.do_step(3e-3, 35e-3)
+    s = np.array([k * 1e-2 + 0.0 - 3e-3 for k in (1, 2, 3)])      # k T + offset - t, as the loop forms it
+    expected = 2.0 + 5.0 * s + (s * s if cls is OwnInputAt else 0.0)
+    assert np.array_equal(np.array(comp.seen), expected)

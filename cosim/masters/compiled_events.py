@@ -299,7 +299,10 @@ class EventPlan:
         """Whether the block's reaction to its outside inputs changing from ``before`` to ``after``
         (lists of ``ContinuousBlock.outside_inputs``) is data to the C loop: no input of an
         ``OnInputChange`` component changed (its time event is Python's)."""
-        return all(before[j] == after[j] for j in self.edge_inputs)
+        for j in self.edge_inputs:
+            if before[j] != after[j]:
+                return False
+        return True
 
     def ev(self, tabled: list[float], reads: list[float] = ()) -> np.ndarray | None:
         """The ev[] array with the outside components' next events ``tabled``, the readers' next
