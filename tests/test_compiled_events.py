@@ -270,3 +270,47 @@ def test_the_outputs_the_checks_took_are_those_on_step_sees(block_events):
     assert len(seen) == m.stats.steps + 1 and m.stats.steps > 50
     assert all(np.array_equal(checked, now) for checked, now in seen[1:])
     assert m.block_event_steps > 0 if block_events else m.block_event_steps == 0
+
+
+
+class Sink(DiscreteComponent):
+    """Reads a block output once (its connection makes that output a watched coupling output)."""
+
+    variables = (input("u", "1", 0.0, "read"), output("y", "1", 0.0, "last read"))
+
+    def setup(self):
+        self.sample_period = 10.0
+
+    def sample(self, t_k, u):
+        self.y[0] = u[0]
+
+
+def test_the_oscillation_watch_stops_inside_a_c_interval_at_the_row_the_python_loop_stops_at():
+    """The watch made to stop at the first growing reversal of a coupling output (window 1, growth 0):
+    the held lag's output (read by a sink outside the block, tau = 2 ms) reverses when its drive steps
+    from +1 to -1 at 130 ms, while it still rises (15 tau after the step to +1; the schedule's outputs,
+    piecewise constant with a master step between their jumps, do not reverse).  The C
+    loop's rows are checked one by one, so both loops stop at the same master step with the same
+    message, and in the C run that step is one of its rows, after the event outside the block."""
+    from cosim.component import ComponentError
+    results = []
+    for block_events in (True, False):
+        system, pump = _system(2)
+        comps = dict(system.components, sink=Sink("sink"))
+        comps["src"].times, comps["src"].values = np.array([0.0, 0.1, 0.13]), np.array([[4 * UL_MIN, 0.0],
+                                                                                      [4 * UL_MIN, 1.0],
+                                                                                      [4 * UL_MIN, -1.0]])
+        system = System(comps, [Connection("src.a", "pump.q_command"), Connection("src.b", "lag.u"),
+                                Connection("lag.y", "sink.u")])
+        m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=block_events)
+        m._watch.window, m._watch.growth = 1, 0.0
+        rows = []
+        with pytest.raises(ComponentError) as err:
+            m.run(0.35, on_step=lambda t: rows.append(np.r_[t, system.output_vector()]))
+        results.append((str(err.value), m.stats.steps, np.array(rows), m.block_event_steps))
+    (msg_c, steps_c, rows_c, in_c), (msg_py, steps_py, rows_py, _) = results
+    assert msg_c.startswith("lag.y: numerical instability") and msg_c == msg_py
+    assert steps_c == steps_py and len(rows_c) == steps_c      # stopped before recording the step it failed at
+    np.testing.assert_array_equal(rows_c, rows_py)
+    t_stop = float(msg_c.split("t = ")[1].split(" s")[0])
+    assert 0.13 < t_stop < 0.1501 and in_c > 0 and rows_c[-1, 0] < t_stop
