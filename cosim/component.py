@@ -221,7 +221,10 @@ class Component(ABC):
     def do_step(self, t: float, dt: float) -> Status:
         """Advance from ``t`` to ``t + dt`` (fmi2DoStep); outputs are then at ``t + dt``."""
         status = self._do_step(t, dt)
-        status = Status.OK if status is None else Status(status)
+        if status is None:
+            status = Status.OK
+        elif status.__class__ is not Status:     # an int: as fmi2Status
+            status = Status(status)
         if status <= Status.WARNING:
             self.t = t + dt
             self.u = self.u + self.du * dt
@@ -385,8 +388,10 @@ class DiscreteComponent(Component):
         T, h = self.sample_period, self.sample_offset
         eps = 1e-9 * T
         k = math.ceil((t - h - eps) / T)
+        own = type(self).input_at is not Component.input_at     # else ``input_at`` in line
         while k * T + h < t + dt - eps:
-            status = self.sample(k * T, self.input_at(k * T + h - t))
+            s = k * T + h - t
+            status = self.sample(k * T, self.input_at(s) if own else self.u + self.du * s)
             if status is not None and status > Status.WARNING:
                 return status
             k += 1
