@@ -176,7 +176,7 @@ def test_the_compiled_event_loop_reads_the_bits_of_the_python_loop():
     """The orbit and a held lag driven by latched commands (restarts, latches, block events in C)
     read by the delayed sampler: the C event loop (``rodas_events``' reads) and the Python loop
     read the same instants and the same bits, and record the same rows."""
-    from tests.test_compiled_events import HeldLag, Schedule
+    from test_compiled_events import HeldLag, Schedule
     rows, seens = [], []
     for block_events in (True, False):
         src, reader = Schedule("src"), DelayedSampler("reader")
@@ -240,7 +240,7 @@ def test_without_an_interpolant_of_the_inputs_the_midpoints_stay_events(options)
 def test_a_reader_fed_by_discrete_components_alone_is_stepped_at_its_instants():
     """No continuous states (no solver step to read from): the reader's instants stay master
     events, and it reads the held set points of the schedule there."""
-    from tests.test_compiled_events import Schedule
+    from test_compiled_events import Schedule
     src, reader = Schedule("src"), DelayedSampler("reader")
     src.times, src.values = np.array([0.0, 0.05, 0.1]), np.array([[0.0, 1.0], [0.0, 2.0], [0.0, 3.0]])
     m = MASTERS["hybrid"](System({"src": src, "reader": reader}, [Connection("src.b", "reader.c")]), 1.0,
