@@ -227,8 +227,13 @@ class CompiledBlock:
 
     def load_states(self, t: float, X: np.ndarray) -> None:
         """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they
-        are bound unless a rollback's ``set_state`` replaced them)."""
-        self.load_outputs(t, X)
+        are bound unless a rollback's ``set_state`` replaced them): G in C into the bound buffers,
+        each component's x a view of one copy of X (``load_outputs``' body in line: one Python
+        frame per recorded row of the C event loop)."""
+        self._t[0] = t
+        self._x[:] = X
+        if self._kernel.outputs(*self._load_args):
+            raise FloatingPointError("the compiled block failed to evaluate")
         Xc = X.copy()
         for comp, sl, _y, _u in self._views:
             comp.x, comp.t = Xc[sl], t
@@ -237,9 +242,12 @@ class CompiledBlock:
         """Set every block component's state, outputs and inputs at (t, X)."""
         self._t[0] = t
         self._x[:] = X
-        if self._kernel is not None:   # y and u are written in place (``bind``); x: views of one copy
-            self.load_states(t, X)
-            for comp, _sl, y, u in self._views:
+        if self._kernel is not None:   # G in C into the bound y and u (``bind``); x: views of one copy
+            if self._kernel.outputs(*self._load_args):
+                raise FloatingPointError("the compiled block failed to evaluate")
+            Xc = X.copy()
+            for comp, sl, y, u in self._views:
+                comp.x, comp.t = Xc[sl], t
                 comp.y, comp.u = y, u      # re-bound: a rollback's set_state replaces them
             return
         Y, U = self._G()
