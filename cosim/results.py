@@ -58,8 +58,13 @@ class Recorder:
     """Keeps the requested outputs at every ``every``-th communication point.
 
     Each kept row also goes to ``sink.append(t, row)`` (a :class:`ResultsStream`) if given;
-    ``finish()`` hands it the last instant reached when that was not a kept one.
+    ``finish()`` hands it the last instant reached when that was not a kept one.  A ``progress``
+    (:class:`cosim.progress.Progress`, device seconds) is shown the instant reached every
+    1/``PROGRESS_UPDATES`` of its total and at ``finish()``: the bar redraws at most every 0.1 s
+    and the log prints tenths, so an update per row would only cost a call per event.
     """
+
+    PROGRESS_UPDATES = 200
 
     def __init__(self, system: System, refs: list[str], every: int = 1, sink=None):
         self.refs = list(refs)
@@ -74,6 +79,8 @@ class Recorder:
         self._count = 0
         self._last = None
         self._sunk = None          # the last instant handed to the sink
+        self.progress = None
+        self._shown_at = -np.inf   # the next instant at which ``progress`` is updated
 
     def __call__(self, t: float, outputs: np.ndarray | None = None) -> None:
         """Keep the row at t; ``outputs``: ``system.output_vector()`` at t if already taken (the
@@ -87,11 +94,17 @@ class Recorder:
                 self.sink.append(t, row)
                 self._sunk = t
         self._count += 1
+        if t >= self._shown_at and self.progress is not None:
+            self.progress.update(t)
+            self._shown_at = t + self.progress.total / self.PROGRESS_UPDATES
 
     def finish(self) -> None:
-        """Hand the sink the last instant reached if it does not have it (also after an
-        interruption between two of the lines above), so the file ends where ``arrays`` does."""
+        """Show ``progress`` the last instant reached, and hand the sink that instant if it does
+        not have it (also after an interruption between two of the lines above), so the file ends
+        where ``arrays`` does."""
         last = self._last
+        if last is not None and self.progress is not None:
+            self.progress.update(last[0])
         if last is not None and self.sink is not None and self._sunk != last[0]:
             self.sink.append(*last)
             self._sunk = last[0]

@@ -162,26 +162,22 @@ def run_scenario(spec: ScenarioSpec, raw: dict, out_dir: str | Path | None = Non
 
 def _simulate(spec, master, recorder, progress) -> tuple[bool, str | None, float]:
     """Run the master, recording every step; (complete, error, wall time)."""
-    bar = Progress(spec.duration, spec.name, enabled=progress)
+    recorder.progress = bar = Progress(spec.duration, spec.name, enabled=progress)
     complete, error = True, None
     start = time.perf_counter()
-
-    def on_step(t):
-        recorder(t, master.checked_outputs)      # the output vector the master's checks took at t
-        bar.update(t)
-
     try:
-        master.run(spec.duration, on_step=on_step)
-    except KeyboardInterrupt:
-        complete, error = False, "interrupted by the user"
-    except (ComponentError, ResultsWriteError) as exc:
-        complete, error = False, str(exc)
+        try:
+            master.run(spec.duration, record=recorder)   # every row from the outputs the master's checks took
+        except KeyboardInterrupt:
+            complete, error = False, "interrupted by the user"
+        except (ComponentError, ResultsWriteError) as exc:
+            complete, error = False, str(exc)
+        try:
+            recorder.finish()        # after an interruption too: the file ends where the arrays do
+        except ResultsWriteError as exc:
+            complete, error = False, str(exc)
     finally:
         bar.close()
-    try:
-        recorder.finish()        # after an interruption too: the file ends where the arrays do
-    except ResultsWriteError as exc:
-        complete, error = False, str(exc)
     return complete, error, time.perf_counter() - start
 
 

@@ -272,6 +272,33 @@ def test_the_outputs_the_checks_took_are_those_on_step_sees(block_events):
     assert m.block_event_steps > 0 if block_events else m.block_event_steps == 0
 
 
+@pytest.mark.parametrize("master", ["hybrid C rows", "hybrid Python", "gauss_seidel"])
+def test_record_gets_every_communication_point_before_on_step_with_the_outputs_there(master):
+    """``run(record=...)``, the run's recorder without a closure (cosim.masters.base): at t0 with
+    None, then at every communication point (C rows, Python steps, a fixed-step master) with the
+    vector the checks took, equal to every component's outputs taken independently, and always just
+    before ``on_step`` at the same t."""
+    system, pump = _system(4)
+    if master == "gauss_seidel":
+        m = MASTERS["gauss_seidel"](system, 0.005)
+    else:
+        m = MASTERS["hybrid"](system, 0.02, tolerance=1e-4, method="Rodas", block_events=master == "hybrid C rows")
+    calls = []
+
+    def record(t, outputs):
+        now = np.concatenate([c.y for c in system.components.values()])
+        calls.append(("record", t, None if outputs is None else outputs.copy(), now))
+
+    m.run(0.3, on_step=lambda t: calls.append(("on_step", t)), record=record)
+    assert len(calls) == 2 * (m.stats.steps + 1) and m.stats.steps > 50
+    assert [c[0] for c in calls] == ["record", "on_step"] * (m.stats.steps + 1)
+    assert all(r[1] == o[1] for r, o in zip(calls[::2], calls[1::2]))
+    assert calls[0][2] is None and calls[-1][1] == pytest.approx(0.3, abs=1e-12)
+    assert all(np.array_equal(c[2], c[3]) for c in calls[2::2])
+    if master == "hybrid C rows":
+        assert m.block_event_steps > 0
+
+
 
 class Sink(DiscreteComponent):
     """Reads a block output once (its connection makes that output a watched coupling output)."""

@@ -114,9 +114,9 @@ class AdaptiveMaster(Master):
         self._nominal = None
         self.error_norms: list[float] = []
 
-    def run(self, t_end, t0=0.0, on_step=None):
+    def run(self, t_end, t0=0.0, on_step=None, record=None):
         self.horizon = t_end - t0
-        return super().run(t_end, t0, on_step)
+        return super().run(t_end, t0, on_step, record)
 
     def controlled_values(self) -> np.ndarray:
         """The controlled outputs (module docstring)."""

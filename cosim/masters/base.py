@@ -6,8 +6,9 @@ the result; a subclass implements ``_advance(t, h) -> h_taken``.  Input extrapol
 After every step ``advance`` checks every output for NaN / inf and the coupling outputs for the
 growing period-2 oscillation of an unstable coupling (``OscillationWatch``), both in one C call
 (cosim.masters.event_checks; the Python pair without a C compiler).  The output vector they checked
-is ``Master.checked_outputs`` while ``on_step`` runs, so the recorder takes its row from it instead of
-gathering every output again.
+is ``Master.checked_outputs`` while ``on_step`` runs, and ``run``'s ``record(t, outputs)`` is handed it
+directly at every communication point (the run's recorder: its row without gathering every output
+again, and without a closure between the master and the recorder).
 """
 from __future__ import annotations
 
@@ -121,6 +122,7 @@ class Master(ABC):
         # every output at the communication point that ``on_step`` is called at, as the checks took it
         # (``System.output_vector``'s buffer); None before the first step (nothing checked yet)
         self.checked_outputs = None
+        self._record = None     # ``run``'s record(t, outputs), or None
         if self.needs_rollback:
             system.check_rollback(self.name)
 
@@ -147,8 +149,10 @@ class Master(ABC):
     def propose(self, t: float, t_end: float) -> float:
         return min(self.h, t_end - t)
 
-    def run(self, t_end: float, t0: float = 0.0, on_step=None) -> MasterStats:
-        """Simulate to ``t_end``; ``on_step(t)`` is called after every communication point.
+    def run(self, t_end: float, t0: float = 0.0, on_step=None, record=None) -> MasterStats:
+        """Simulate to ``t_end``; after every communication point t, ``record(t, outputs)`` with
+        ``outputs`` the output vector the checks took at t (``checked_outputs``; None at t0, where
+        nothing was checked), then ``on_step(t)``.
 
         A component that ends the simulation (:class:`SimulationTerminated`) ends the run at
         the last communication point it completed; ``stats.terminated`` says who and why.
@@ -156,7 +160,10 @@ class Master(ABC):
         start, cpu = time.perf_counter(), time.process_time()
         self.initialize(t0)
         self.checked_outputs = None
+        self._record = record
         t = t0
+        if record is not None:
+            record(t, None)
         if on_step:
             on_step(t)
         eps = 1e-12 * max(1.0, abs(t_end))
@@ -171,10 +178,12 @@ class Master(ABC):
         return self.stats
 
     def _run_step(self, t: float, t_end: float, on_step) -> float:
-        """One communication point of ``run``: the step ``propose`` gives, ``on_step`` after it;
-        returns the time reached.  A master that takes several points in one call (the hybrid
-        master's block events in C) calls ``on_step`` at each of them."""
+        """One communication point of ``run``: the step ``propose`` gives, ``record`` and ``on_step``
+        after it; returns the time reached.  A master that takes several points in one call (the
+        hybrid master's block events in C) calls them at each of them."""
         t += self.advance(t, self.propose(t, t_end))
+        if self._record is not None:
+            self._record(t, self.checked_outputs)
         if on_step:
             on_step(t)
         return t

@@ -622,8 +622,10 @@ class HybridMaster(Master):
         """A master step ended at t with the block loaded there: counted, checked, recorded
         (what ``advance`` and ``run`` do after a step)."""
         self.stats.steps += 1
-        self.checked_outputs = self.system.output_vector()
-        self._checks(t, self.checked_outputs)
+        outputs = self.checked_outputs = self.system.output_vector()
+        self._checks(t, outputs)
+        if self._record is not None:
+            self._record(t, outputs)
         if on_step:
             on_step(t)
 
@@ -796,9 +798,9 @@ class HybridMaster(Master):
         self._settle(reached)
         return reached - t
 
-    def run(self, t_end, t0=0.0, on_step=None):
+    def run(self, t_end, t0=0.0, on_step=None, record=None):
         try:
-            return super().run(t_end, t0, on_step)
+            return super().run(t_end, t0, on_step, record)
         finally:
             self.stats.extra = self.stats_extra()
 
