@@ -160,3 +160,44 @@ def test_numpy_fd_jacobian_matches_the_exact_one_at_a_zero_chamber_pressure(devi
         block.load(0.0, X)
     big = np.abs(J) > 1e-8 * np.max(np.abs(J))
     assert np.max(np.abs(J_fd - J)[big] / np.abs(J)[big]) < 1e-4
+
+
+def test_a_load_hands_each_component_its_states_apart_from_the_callers_array_and_after_a_rollback():
+    """``CompiledBlock.load`` / ``load_states`` with the kernel bound (cosim.masters.block_casadi):
+    every component's x (plain arrays and the cell's ``x`` properties alike) and t are those of the
+    loaded X; a later change of the caller's X does not reach them (they are the block's own
+    buffer, not views of X), the next load replaces them, and after a rollback's ``set_state`` (which
+    replaces x, y and u by the snapshot's arrays) a load binds them to the block's buffers again."""
+    spec, _ = read_scenario(SCEN / "hold_and_ramp.yaml", ["components.camera.parameters.fidelity=ideal"])
+    _system, _refs, _pruned, master = prepare(spec)      # the main job's master: RODAS4 and G in C
+    master.initialize(0.0)
+    block, compiled = master.block, master.block.compiled
+    assert compiled is not None and compiled._kernel is not None
+    rng = np.random.default_rng(3)
+    X1 = block.stack()
+    X2 = X1 + master._scale * rng.uniform(0.5, 1.0, len(X1))
+
+    def states():
+        return np.concatenate([np.asarray(c.x, float) for c in block.comps])
+
+    arg = X2.copy()
+    block.load(0.25, arg, outside=False)
+    arg[:] = 0.0
+    np.testing.assert_array_equal(states(), X2)
+    assert all(c.t == 0.25 for c in block.comps)
+    compiled.load_states(0.5, X1)
+    np.testing.assert_array_equal(states(), X1)
+    assert all(c.t == 0.5 for c in block.comps)
+    pump, sl = block.comps[0], block.slices[0]
+    block.load(1.0, X1, outside=False)
+    y1 = pump.y.copy()
+    block.load(1.0, X2, outside=False)
+    snapshot = pump.get_state()           # at X2
+    assert not np.array_equal(pump.y, y1)
+    block.load(1.0, X1, outside=False)
+    pump.set_state(snapshot)              # x, y and u: the snapshot's own arrays, X2's values
+    np.testing.assert_array_equal(pump.x, X2[sl])
+    block.load(1.0, X1, outside=False)    # bound to the block's buffers again
+    np.testing.assert_array_equal(pump.x, X1[sl])
+    np.testing.assert_array_equal(pump.y, y1)
+    np.testing.assert_array_equal(states(), X1)

@@ -144,16 +144,19 @@ class CompiledBlock:
         """Evaluate F and G in C (``block_rhs`` / ``block_outputs`` of the compiled RODAS4 library,
         the same expressions as CasADi's virtual machine evaluates) and make every block
         component's ``y`` and ``u`` views of G's output buffers, so a ``load`` writes them in one
-        call instead of a copy per component.  ``inputs`` evaluates G into separate buffers."""
+        call instead of a copy per component.  The states get one buffer too: a load copies X into
+        it and hands each component its view, bound here once (no slice and no copy of X per
+        load).  ``inputs`` evaluates G into separate buffers."""
         self._kernel = kernel
         ny, nu = int(self._yoff[-1]), int(self._uoff[-1])
         self._Yb, self._Ub, self._Ys, self._Us, self._Fb = (np.zeros(k) for k in (ny, nu, ny, nu, self.block.n))
+        self._Xb = np.zeros(self.block.n)    # the loaded states, written only by ``load`` and ``load_states``
         self._views = []
         for comp, sl, ys, us in self._parts:
             y, u = self._Yb[ys], self._Ub[us]
             y[:], u[:] = comp.y, comp.u
             comp.y, comp.u = y, u
-            self._views.append((comp, sl, y, u))
+            self._views.append((comp, self._Xb[sl], y, u))
         self._load_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Yb, self._Ub)]
         self._in_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Ys, self._Us)]
         self._rhs_args = [a.ctypes.data for a in (self._t, self._x, self._p, self._Fb)]
@@ -228,26 +231,27 @@ class CompiledBlock:
     def load_states(self, t: float, X: np.ndarray) -> None:
         """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they
         are bound unless a rollback's ``set_state`` replaced them): G in C into the bound buffers,
-        each component's x a view of one copy of X (``load_outputs``' body in line: one Python
-        frame per recorded row of the C event loop)."""
+        each component's x its view of the state buffer, X copied into it (``load_outputs``' body in
+        line: one Python frame per recorded row of the C event loop).  A component that keeps its
+        state in attributes (an ``x`` property) takes it from the view in its setter."""
         self._t[0] = t
         self._x[:] = X
         if self._kernel.outputs(*self._load_args):
             raise FloatingPointError("the compiled block failed to evaluate")
-        Xc = X.copy()
-        for comp, sl, _y, _u in self._views:
-            comp.x, comp.t = Xc[sl], t
+        self._Xb[:] = X
+        for comp, x, _y, _u in self._views:
+            comp.x, comp.t = x, t
 
     def load(self, t: float, X: np.ndarray) -> None:
         """Set every block component's state, outputs and inputs at (t, X)."""
         self._t[0] = t
         self._x[:] = X
-        if self._kernel is not None:   # G in C into the bound y and u (``bind``); x: views of one copy
+        if self._kernel is not None:   # G in C into the bound y and u, X into the state buffer (``bind``)
             if self._kernel.outputs(*self._load_args):
                 raise FloatingPointError("the compiled block failed to evaluate")
-            Xc = X.copy()
-            for comp, sl, y, u in self._views:
-                comp.x, comp.t = Xc[sl], t
+            self._Xb[:] = X
+            for comp, x, y, u in self._views:
+                comp.x, comp.t = x, t
                 comp.y, comp.u = y, u      # re-bound: a rollback's set_state replaces them
             return
         Y, U = self._G()
