@@ -413,3 +413,37 @@ def test_the_sample_loop_extrapolates_the_inputs_as_input_at_does(cls):
     s = np.array([k * 1e-2 + 0.0 - 3e-3 for k in (1, 2, 3)])      # k T + offset - t, as the loop forms it
     expected = 2.0 + 5.0 * s + (s * s if cls is OwnInputAt else 0.0)
     assert np.array_equal(np.array(comp.seen), expected)
+
+
+class MilliPair(DiscreteComponent):
+    variables = (output("a", "mV", 0.0, "first"), output("b", "mV", 0.0, "second"))
+
+    def setup(self):
+        self.sample_period = 1.0
+
+    def sample(self, t_k, u):
+        pass
+
+
+class HeldRamp(Ramp):
+    def held_inputs(self):
+        return {"u": 1e-3}
+
+
+def test_the_blocks_outside_inputs_are_the_sources_outputs_in_the_inputs_units_or_the_latched_value():
+    """``ContinuousBlock.outside_inputs``: Python floats, each the source's output times the unit factor
+    (mV -> V) or, for a held input, the value latched at the last hold instant; a NaN source makes
+    the list differ from itself (a discontinuity at every step, as ``np.array_equal`` has it)."""
+    src, free, held = MilliPair("src"), Ramp("free"), HeldRamp("held")
+    system = System({"src": src, "free": free, "held": held}, [Connection("src.a", "free.u"), Connection("src.b", "held.u")])
+    block = ContinuousBlock(system, ["free", "held"])
+    src.y[:] = [0.1 + 2.0 ** -40, 7.3]
+    block.latch(0.0, every=True)
+    src.y[:] = [123.456789, -5.0]          # the held input keeps 7.3 mV until its next hold instant
+    got = block.outside_inputs()
+    assert all(type(v) is float for v in got)
+    assert sorted(got) == sorted([123.456789 * 1e-3, 7.3 * 1e-3])
+    block.latch(1e-3)
+    assert sorted(block.outside_inputs()) == sorted([123.456789 * 1e-3, -5.0 * 1e-3])
+    src.y[0] = np.nan
+    assert block.outside_inputs() != block.outside_inputs()

@@ -56,6 +56,7 @@ class ContinuousBlock:
         self._build_maps()
         self._outside_links = [(k, i, src, o, f) for k, links in enumerate(self._links)
                                for i, src, o, f in links if id(src) not in self._ids]
+        self._outside_keyed = [((k, i), src, o, f) for k, i, src, o, f in self._outside_links]
         self._modal = [c for c in self.comps if len(c.discrete_state())]
         self.loads = 0          # counts ``load``: what is computed from the loaded block is valid for one count
         self.compiled = None
@@ -159,8 +160,8 @@ class ContinuousBlock:
         """The block inputs that come from outside the block (a change is a discontinuity), as
         Python floats (compared as a list: NaN differs from itself, as in ``np.array_equal``)."""
         latched = self.latched
-        return [float(latched[(k, i)]) if (k, i) in latched else float(src.y[o] * f)
-                for k, i, src, o, f in self._outside_links]
+        return [float(latched[key]) if key in latched else src.y.item(o) * f     # the same double product
+                for key, src, o, f in self._outside_keyed]
 
     def indicators(self, t: float, X: np.ndarray) -> np.ndarray:
         """The state-event indicators at (t, X), without loading the block (one per solver step
