@@ -388,10 +388,8 @@ class DiscreteComponent(Component):
         T, h = self.sample_period, self.sample_offset
         eps = 1e-9 * T
         k = math.ceil((t - h - eps) / T)
-        own = type(self).input_at is not Component.input_at     # else ``input_at`` in line
         while k * T + h < t + dt - eps:
-            s = k * T + h - t
-            status = self.sample(k * T, self.input_at(s) if own else self.u + self.du * s)
+            status = self.sample(k * T, self.input_at(k * T + h - t))
             if status is not None and status > Status.WARNING:
                 return status
             k += 1

@@ -200,28 +200,19 @@ class System:
         return _strong_components(names, sorted(edges))
 
     # ---- signals ----------------------------------------------------------------------
-    def gather_inputs(self, name: str) -> np.ndarray:
-        """The input vector of ``name`` from its sources' current outputs (units converted)."""
-        u = self.components[name].u.copy()
+    def gather_inputs(self, name: str, into: np.ndarray | None = None) -> np.ndarray:
+        """The input vector of ``name`` from its sources' current outputs (units converted), in a
+        copy of its inputs or written into ``into``."""
+        u = self.components[name].u.copy() if into is None else into
         for i, src, o, f in self._plain_links[name]:  # python scalars: no numpy scalar boxing
             u[i] = src.y[o] * f
         return u
 
     def feed_inputs(self, name: str) -> None:
-        """``set_input_vector(gather_inputs(name))`` in one pass: the connected inputs of ``name``
-        written in place from their sources' current outputs, the input derivatives zeroed, feedthrough
-        outputs updated (the same values: the unconnected inputs keep theirs in both).  A component
-        with its own ``set_input_vector`` (an FMU) is called through it."""
+        """``set_input_vector(gather_inputs(name))`` without the copy: the connected inputs written
+        in place from their sources (the same values), then set as the component's inputs."""
         comp = self.components[name]
-        if type(comp).set_input_vector is not Component.set_input_vector:
-            comp.set_input_vector(self.gather_inputs(name))
-            return
-        u = comp.u
-        for i, src, o, f in self._plain_links[name]:
-            u[i] = src.y[o] * f
-        comp.du[:] = 0.0
-        if comp._feedthrough:
-            comp._update_outputs()
+        comp.set_input_vector(self.gather_inputs(name, into=comp.u))
 
     def output_index(self, name: str, var: str) -> int:
         """Where output ``var`` of component ``name`` is in :meth:`output_vector`."""

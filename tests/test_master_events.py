@@ -405,7 +405,7 @@ class OwnInputAt(Extrapolating):
 
 @pytest.mark.parametrize("cls", [Extrapolating, OwnInputAt])
 def test_the_sample_loop_extrapolates_the_inputs_as_input_at_does(cls):
-    """``DiscreteComponent._do_step`` hands each instant u + du s (the base ``input_at``, in line) or a
+    """``DiscreteComponent._do_step`` hands each instant u + du s (the base ``input_at``) or a
     subclass's own ``input_at``: a 35 ms step from t = 3 ms with u = 2, du = 5 samples 10, 20 and 30 ms."""
     comp = cls("c")
     comp.set_input_vector(np.array([2.0]), np.array([5.0]))

@@ -230,30 +230,23 @@ class CompiledBlock:
 
     def load_states(self, t: float, X: np.ndarray) -> None:
         """``load`` without re-binding ``y`` and ``u`` to the output buffers (needs ``bind``; they
-        are bound unless a rollback's ``set_state`` replaced them): G in C into the bound buffers,
-        each component's x its view of the state buffer, X copied into it (``load_outputs``' body in
-        line: one Python frame per recorded row of the C event loop).  A component that keeps its
+        are bound unless a rollback's ``set_state`` replaced them): ``load_outputs``, then each
+        component's x its view of the state buffer, X copied into it.  A component that keeps its
         state in attributes (an ``x`` property) takes it from the view in its setter."""
-        self._t[0] = t
-        self._x[:] = X
-        if self._kernel.outputs(*self._load_args):
-            raise FloatingPointError("the compiled block failed to evaluate")
+        self.load_outputs(t, X)
         self._Xb[:] = X
         for comp, x, _y, _u in self._views:
             comp.x, comp.t = x, t
 
     def load(self, t: float, X: np.ndarray) -> None:
         """Set every block component's state, outputs and inputs at (t, X)."""
+        if self._kernel is not None:   # G in C into the bound y and u, X into the state buffer (``bind``)
+            self.load_states(t, X)
+            for comp, _x, y, u in self._views:
+                comp.y, comp.u = y, u       # re-bound: a rollback's set_state replaces them
+            return
         self._t[0] = t
         self._x[:] = X
-        if self._kernel is not None:   # G in C into the bound y and u, X into the state buffer (``bind``)
-            if self._kernel.outputs(*self._load_args):
-                raise FloatingPointError("the compiled block failed to evaluate")
-            self._Xb[:] = X
-            for comp, x, y, u in self._views:
-                comp.x, comp.t = x, t
-                comp.y, comp.u = y, u      # re-bound: a rollback's set_state replaces them
-            return
         Y, U = self._G()
         Y, U = Y.ravel(), U.ravel()
         for comp, sl, ys, us in self._parts:
